@@ -294,6 +294,14 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
             f"p-k sweep starts at V̄ = {locus.speeds[0]:.4g}, where the highest structural "
             f"mode has k = {PK_MAX_REDUCED_FREQUENCY:g}; below it no flutter is looked for"
         )
+    for label, critical in (("flutter", point), ("divergence", div_point)):
+        flight = scales.mach(critical.speed) if critical is not None else 0.0
+        if flight >= 1.0:
+            notes.append(
+                f"{label}: V̄ = {critical.speed:.4g} is flight Mach {flight:.4g} (supersonic): "  # type: ignore[union-attr]
+                "the subsonic aerodynamics do not hold there; check [section] semichord and "
+                "[section.pitch] frequency"
+            )
     rfa = system.rfa(flutter_mach)
     misfit = float(np.max(rfa.fit_error))
     if misfit > RFA_MISFIT_NOTE:
@@ -394,7 +402,7 @@ def run(case: Case) -> Results:
         closed_loop_loci=loci,
         simulations=simulations,
         extras=extras,
-        notes=[*ol.notes, *notes],
+        notes=[*case.notes, *ol.notes, *notes],
     )
 
 

@@ -119,6 +119,16 @@ def _fmt(value: Any, spec: str = ".4f") -> str:
     return "—" if value is None else format(value, spec)
 
 
+def _cell(value: Any, width: int, spec: str) -> str:
+    """``value`` right-aligned in ``width`` columns, always led by a space: a number too wide
+    for ``spec`` is shown in 4 significant digits (1.234e+05) rather than run into the next
+    column."""
+    text = _fmt(value, spec)
+    if len(text) >= width:
+        text = _fmt(value, ".4g")
+    return " " + text.rjust(width - 1)
+
+
 def summary(results: Results, case: Case) -> str:
     """A short human-readable table of a run's results."""
     doc = results.to_json()
@@ -147,9 +157,9 @@ def summary(results: Results, case: Case) -> str:
             else f"M = {point['aerodynamic_mach']:.4f} (not matched)"
         )
         lines.append(
-            f"{label:12}{point['speed']:9.4f}{point['speed_si']:10.2f}{point['mach']:8.4f}"
-            f"{_fmt(point.get('frequency_ratio')):>9}{_fmt(point.get('frequency_hz'), '.2f'):>9}"
-            f"  {where}"
+            f"{label:12}{_cell(point['speed'], 9, '.4f')}{_cell(point['speed_si'], 10, '.2f')}"
+            f"{_cell(point['mach'], 8, '.4f')}{_cell(point.get('frequency_ratio'), 9, '.4f')}"
+            f"{_cell(point.get('frequency_hz'), 9, '.2f')}  {where}"
         )
     used = "" if results.open_loop.method == "p" else " (the closed loop and simulations use it)"
     lines.append(
@@ -171,10 +181,12 @@ def summary(results: Results, case: Case) -> str:
         )
         for sim in doc["simulations"]:
             lines.append(
-                f"{sim['name']:18}{sim['speed']:8.4f}{sim['peak_plunge']:10.4f}"
-                f"{math.degrees(sim['peak_pitch']):9.3f}{math.degrees(sim['peak_flap']):9.3f}"
-                f"{_fmt(sim.get('peak_hinge_moment'), '.1f'):>11}"
-                f"{_fmt(sim.get('average_power'), '.3g'):>11}  "
+                f"{sim['name']:18}{_cell(sim['speed'], 8, '.4f')}"
+                f"{_cell(sim['peak_plunge'], 10, '.4f')}"
+                f"{_cell(math.degrees(sim['peak_pitch']), 9, '.3f')}"
+                f"{_cell(math.degrees(sim['peak_flap']), 9, '.3f')}"
+                f"{_cell(sim.get('peak_hinge_moment'), 11, '.1f')}"
+                f"{_cell(sim.get('average_power'), 11, '.3g')}  "
                 f"{'yes' if sim['saturated'] else 'no':10}{sim.get('outcome', '')}"
             )
     return "\n".join(lines)

@@ -71,9 +71,13 @@ def field_unit(model: type[BaseModel], name: str) -> str | None:
 
 
 class Settings(BaseModel):
-    """Base of every settings table: unknown keys are errors, values are immutable."""
+    """Base of every settings table: unknown keys are errors, values are immutable, and every
+    number is finite (``allow_inf_nan=False`` for plain numbers; :func:`~aeroscale.units.to_unit`
+    refuses a non-finite quantity such as ``"inf m"`` or ``"1e400 m"``)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=False, strict=True)
+    model_config = ConfigDict(
+        extra="forbid", frozen=True, validate_default=False, strict=True, allow_inf_nan=False
+    )
 
     @model_validator(mode="before")
     @classmethod

@@ -105,7 +105,10 @@ def to_unit(value: object, unit: str) -> float:
             f"expected {describe(unit)}, got {_show(value)}", f"e.g. {example(unit)}"
         )
     if not isinstance(value, str):
-        return _not_nan(float(value), value, unit)
+        try:
+            return _finite(float(value), value, unit)
+        except OverflowError:  # a TOML integer beyond any float
+            return _finite(math.inf, value, unit)
     import pint
 
     ureg = registry()
@@ -128,8 +131,8 @@ def to_unit(value: object, unit: str) -> float:
     try:
         if _is_hertz(quantity) and ureg.Quantity(1.0, unit).check("1/[time]") and "rad" in unit:
             # pint treats Hz as 1/s; an angular rate in cycles per second needs 2*pi.
-            return _not_nan(float(quantity.to("Hz").magnitude) * 2.0 * math.pi, value, unit)
-        return _not_nan(float(quantity.to(unit).magnitude), value, unit)
+            return _finite(float(quantity.to("Hz").magnitude) * 2.0 * math.pi, value, unit)
+        return _finite(float(quantity.to(unit).magnitude), value, unit)
     except pint.errors.DimensionalityError:
         raise QuantityError(
             f"expected {describe(unit)} (e.g. {example(unit)}), got {_show(value)}",
@@ -143,11 +146,13 @@ def _is_hertz(quantity: Any) -> bool:
     return len(items) == 1 and items[0][1] == 1 and items[0][0].endswith("hertz")
 
 
-def _not_nan(number: float, value: object, unit: str) -> float:
-    """NaN is never a meaningful setting; infinity may be (e.g. "no limit")."""
-    if math.isnan(number):
+def _finite(number: float, value: object, unit: str) -> float:
+    """No setting means anything with NaN or infinity: "inf m" and "1e400 m" (which overflows a
+    float) are refused here, once, for every quantity of every table."""
+    if not math.isfinite(number):
         raise QuantityError(
-            f"expected {describe(unit)}, got {_show(value)}", f"e.g. {example(unit)}"
+            f"expected {describe(unit)}, got {_show(value)}",
+            f"e.g. {example(unit)}",
         )
     return number
 

@@ -11,6 +11,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, cast
 
+from aeroscale.case import plausibility
 from aeroscale.case.locate import LineLocator
 from aeroscale.case.model import Case, ResolvedProvider
 from aeroscale.case.problems import ProblemCollector, show
@@ -201,11 +202,14 @@ def _resolve(
                 "add a [section.flap] table or remove [actuator]",
             )
 
+    stability = cast(StabilitySettings, core["stability"])
+    notes = plausibility.review(
+        c, _facts(c, section_settings, section, flow, scales, core, providers, simulations)
+    )
     if c.problems:
         raise CaseError(c.problems)
     assert section is not None and scales is not None and flow is not None
     info = cast(CaseInfo, core["case"])
-    stability = cast(StabilitySettings, core["stability"])
     return Case(
         path=path,
         name=info.name,
@@ -217,6 +221,32 @@ def _resolve(
         providers=providers,
         simulations=tuple(simulations),
         settings=_resolved_settings(core, providers, simulations, flow),
+        notes=notes,
+    )
+
+
+def _facts(
+    c: ProblemCollector,
+    section_settings: SectionSettings | None,
+    section: TypicalSection | None,
+    flow: FlowSettings | None,
+    scales: Scales | None,
+    core: dict[str, Settings | None],
+    providers: dict[str, ResolvedProvider],
+    simulations: list[Any],
+) -> plausibility.Facts | None:
+    """What the plausibility rules look at, or ``None`` while the tables have problems."""
+    if c.problems or section_settings is None or section is None or flow is None:
+        return None
+    assert scales is not None
+    return plausibility.Facts(
+        section_settings,
+        section,
+        flow,
+        scales,
+        cast(StabilitySettings, core["stability"]),
+        {name: resolved.instance for name, resolved in providers.items()},
+        tuple(simulations),
     )
 
 

@@ -43,6 +43,8 @@ class Case:
         Validated ``[[simulation]]`` entries.
     settings : dict
         The resolved settings of every table, as plain data (for ``check`` and results).
+    notes : tuple of str
+        What the plausibility rules found suspicious but legal (see ``case/plausibility.py``).
     """
 
     path: Path | None
@@ -55,6 +57,7 @@ class Case:
     providers: dict[str, ResolvedProvider]
     simulations: tuple[Any, ...] = ()
     settings: dict[str, Any] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
     def provider(self, section: str) -> Provider | None:
         resolved = self.providers.get(section)

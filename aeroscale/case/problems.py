@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import json
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -25,6 +26,10 @@ _BOUND_WORDS = {
 
 def show(value: Any) -> str:
     """A value as it would be written in TOML, for messages."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return repr(value)  # TOML's inf and nan, not JSON's Infinity
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**18:
+        return f"{value:.3e}"
     if isinstance(value, str | bool | int | float):
         return json.dumps(value)
     text = repr(value)
@@ -112,6 +117,9 @@ class ProblemCollector:
                 continue
             seen.add((sub_table, key))
             message, hint = self._describe(error, sub_model, sub_table, key)
+            if len(key) > 1 and isinstance(key[-1], int):  # an item of a list: name the key
+                message += f" (item {key[-1] + 1})"
+                key = key[:-1]
             self.add(message, sub_table, key, hint)
 
     def _describe(
@@ -163,6 +171,8 @@ class ProblemCollector:
         if kind in ("float_parsing", "float_type", "int_parsing", "int_type", "int_from_float"):
             wanted = "a whole number" if kind.startswith("int") else "a number"
             return f"expected {wanted}, got {show(raw)}", None
+        if kind == "finite_number":
+            return f"expected a finite number, got {show(raw)}", None
         if kind in ("bool_parsing", "bool_type"):
             return f"expected true or false, got {show(raw)}", None
         if kind in ("string_type",):

@@ -42,6 +42,27 @@ def _table(model: type[Settings]) -> list[str]:
     return out
 
 
+def _plausibility() -> list[str]:
+    from aeroscale.case.plausibility import reference_rows
+
+    out = [
+        "## Plausibility rules and resource limits",
+        "",
+        "Checked once every table above is valid on its own (`aeroscale/case/plausibility.py`). "
+        "A `refuse` rule is a case problem like any other (exit 2, nothing runs); a `note` "
+        "lets the run go ahead and is written into the results' `notes` and the summary "
+        "(`aeroscale check` prints it on stderr). No value may be infinite or NaN, in any "
+        "table, whatever its unit.",
+        "",
+        "| key | bound | action | reason |",
+        "|---|---|---|---|",
+    ]
+    for key, bound, action, reason in reference_rows():
+        cells = [f"`{key}`", bound, action, reason]
+        out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return [*out, ""]
+
+
 def reference_markdown(registry: Registry) -> str:
     """The whole reference as Markdown."""
     lines = [INTRO]
@@ -62,6 +83,7 @@ def reference_markdown(registry: Registry) -> str:
             kind = typing.get_args(member.model_fields["kind"].annotation)[0]
             lines += [f'#### `disturbance = {{ kind = "{kind}", ... }}`', ""]
             lines += _table(member)
+    lines += _plausibility()
     lines += ["## Provider tables", ""]
     for section, (required, default_kind) in PROVIDER_TABLES.items():
         kinds = [r for r in registry.registrations() if r.provider.section == section]

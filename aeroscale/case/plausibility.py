@@ -1,0 +1,449 @@
+"""Physical plausibility and resource limits of a validated case: one table of rules.
+
+The settings declarations bound each value on its own (a semichord is positive, a Mach number
+subsonic). The rules here look at what the values *mean together*, and each carries its reason:
+
+- ``refuse``: the case describes something the models cannot represent (or a run this machine
+  cannot hold); it is reported like any other case problem (exit 2) and nothing runs;
+- ``note``: legal but suspicious; the run goes ahead and the note appears in the results
+  (``notes``) and the summary.
+
+The table :data:`RULES` is rendered into ``docs/case-files.md`` by
+:mod:`aeroscale.case.reference`, so the documentation and the checks cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from aeroscale.case.schema import FlowSettings, SectionSettings, StabilitySettings
+from aeroscale.model.section import Scales, TypicalSection
+from aeroscale.resources import (
+    MAX_MEMORY_BYTES,
+    MAX_MODEL_STATES,
+    MAX_SIMULATION_SAMPLES,
+    model_states,
+    simulation_estimate,
+)
+
+Where = tuple[str | int, ...]
+
+#: Dynamic viscosity of air at 15 °C (Pa·s; Sutherland's law), for the Reynolds number.
+AIR_VISCOSITY = 1.81e-5
+#: Mean free path of air at sea-level density (m), scaled by 1.225/ρ for the Knudsen number.
+SEA_LEVEL_MEAN_FREE_PATH = 6.6e-8
+SEA_LEVEL_DENSITY = 1.225
+
+
+@dataclass(frozen=True)
+class Facts:
+    """What the rules look at: the validated tables of one case."""
+
+    section_settings: SectionSettings
+    section: TypicalSection
+    flow: FlowSettings
+    scales: Scales
+    stability: StabilitySettings
+    providers: dict[str, Any]  # section name → provider instance
+    simulations: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One rule broken: where (table path, key path), what was found, and what to do."""
+
+    table: Where
+    key: Where
+    found: str
+    hint: str | None = None
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One plausibility rule.
+
+    Attributes
+    ----------
+    key : str
+        The dotted case-file key it concerns (shown in the reference).
+    bound : str
+        The bound in words, e.g. ``"μ ≥ 0.1"``.
+    action : {"refuse", "note"}
+    reason : str
+        Why, from physics (or from the machine, for resource limits).
+    check : callable
+        ``Facts`` → the findings (none when the rule holds).
+    """
+
+    key: str
+    bound: str
+    action: Literal["refuse", "note"]
+    reason: str
+    check: Callable[[Facts], Iterable[Finding]]
+
+
+def _one(condition: bool, table: Where, key: Where, found: str, hint: str | None = None):
+    return [Finding(table, key, found, hint)] if condition else []
+
+
+def _flight_mach(f: Facts, speed_bar: float) -> float:
+    return f.scales.mach(speed_bar)
+
+
+def _reynolds(f: Facts, speed_bar: float) -> float:
+    """Re = V (2b) ρ / μ_air at V̄."""
+    return f.scales.speed(speed_bar) * 2.0 * f.scales.semichord * f.scales.density / AIR_VISCOSITY
+
+
+def _knudsen(f: Facts) -> float:
+    """Kn = λ / (2b), λ the mean free path at the case's density."""
+    path = SEA_LEVEL_MEAN_FREE_PATH * SEA_LEVEL_DENSITY / f.scales.density
+    return path / (2.0 * f.scales.semichord)
+
+
+def _lowest_structural_frequency(f: Facts) -> float:
+    import numpy as np
+    import scipy.linalg
+
+    values = scipy.linalg.eigvals(f.section.stiffness_matrix(), f.section.mass_matrix()).real
+    return float(np.sqrt(np.abs(values)).min())
+
+
+def _derived_finite(f: Facts) -> list[Finding]:
+    s = f.scales
+    derived = {
+        "mass per span m = μπρb²": s.mass_per_span,
+        "speed at V̄_max": s.speed(f.stability.speeds[1]),
+        "hinge-moment scale m b² ω_α²": s.moment_per_span,
+        "power scale": s.power_per_span,
+    }
+    bad = [name for name, value in derived.items() if not (math.isfinite(value) and value > 0.0)]
+    return _one(
+        bool(bad),
+        ("section",),
+        ("semichord",),
+        f"{', '.join(bad)} {'is' if len(bad) == 1 else 'are'} not a finite positive number "
+        f"(b = {s.semichord:g} m, ω_α = {s.pitch_frequency:g} rad/s, ρ = {s.density:g} kg/m³)",
+        "scale semichord, [section.pitch] frequency and [flow] density to a real wing",
+    )
+
+
+def _max_deflection(f: Facts) -> float | None:
+    actuator = f.providers.get("actuator")
+    value = getattr(getattr(actuator, "settings", None), "max_deflection", None)
+    return float(value) if isinstance(value, int | float) else None
+
+
+def _simulation_findings(f: Facts, test: Callable[[Any, Any], str | None], key: str, hint: str):
+    out = []
+    for index, sim in enumerate(f.simulations):
+        found = test(sim, simulation_estimate(sim, model_states(f.section.dof, f.providers)))
+        if found:
+            out.append(Finding(("simulation", index), (key,), found, hint))
+    return out
+
+
+_STEPS_HINT = "shorten duration, or raise time_step (default 0.04)"
+
+
+RULES: tuple[Rule, ...] = (
+    Rule(
+        "section.mass_ratio",
+        "μ ≥ 0.1",
+        "refuse",
+        "μ = m/(πρb²) compares the section's mass with the air in the circle on its chord "
+        "(about its added mass); aircraft wings have μ ≈ 5–100 and even membranes and sails "
+        "≈ 1. Below 0.1 the air loads (∝ 1/μ) swamp the inertia and the state space is "
+        "ill-conditioned.",
+        lambda f: _one(
+            f.section.mass_ratio < 0.1,
+            ("section",),
+            ("mass_ratio",),
+            f"μ = {f.section.mass_ratio:g} is below 0.1",
+            "a wing is much heavier than the air around it; check mass_ratio",
+        ),
+    ),
+    Rule(
+        "section.mass_ratio",
+        "μ ≥ 2",
+        "note",
+        "below μ ≈ 2 the section is lighter than a few times its added mass: unusual for a "
+        "wing structure (sails, membranes, very light models).",
+        lambda f: _one(
+            0.1 <= f.section.mass_ratio < 2.0,
+            ("section",),
+            ("mass_ratio",),
+            f"μ = {f.section.mass_ratio:g} is unusually light for a wing (μ ≈ 5–100)",
+        ),
+    ),
+    Rule(
+        "section.semichord, section.pitch.frequency, flow.density",
+        "finite m, V, H and P scales",
+        "refuse",
+        "the SI results are the nondimensional ones times m = μπρb², V = V̄ω_αb, m b²ω_α² and "
+        "m b²ω_α³; a product that overflows (or underflows to 0) has no SI answer.",
+        _derived_finite,
+    ),
+    Rule(
+        "section.semichord, section.pitch.frequency",
+        "flight Mach V̄_min ω_α b / a < 1",
+        "refuse",
+        "aeroscale's aerodynamics are subsonic; if the lowest searched speed is already "
+        "supersonic in flight, no speed of the search is physical.",
+        lambda f: _one(
+            _flight_mach(f, f.stability.speeds[0]) >= 1.0,
+            ("section",),
+            ("semichord",),
+            f"the lowest searched speed V̄ = {f.stability.speeds[0]:g} is flight Mach "
+            f"{_flight_mach(f, f.stability.speeds[0]):.4g} (b = {f.scales.semichord:g} m, "
+            f"ω_α = {f.scales.pitch_frequency:g} rad/s)",
+            "check semichord and [section.pitch] frequency (and their units), or lower "
+            "[stability] speeds",
+        ),
+    ),
+    Rule(
+        "section.semichord",
+        "Re = V(2b)ρ/μ_air ≥ 1000 at V̄_max",
+        "refuse",
+        "the aerodynamics are inviscid (potential flow); below a chord Reynolds number of "
+        "about 10³ viscous forces dominate at every searched speed and no inviscid load "
+        "applies (μ_air = 1.81e-5 Pa·s).",
+        lambda f: _one(
+            _reynolds(f, f.stability.speeds[1]) < 1e3,
+            ("section",),
+            ("semichord",),
+            f"the chord Reynolds number at V̄ = {f.stability.speeds[1]:g} is only "
+            f"{_reynolds(f, f.stability.speeds[1]):.3g} (b = {f.scales.semichord:g} m)",
+            "check semichord and [section.pitch] frequency (and their units)",
+        ),
+    ),
+    Rule(
+        "flow.density, section.semichord",
+        "Knudsen number λ/(2b) ≤ 0.01",
+        "refuse",
+        "continuum aerodynamics need a mean free path λ (6.6e-8 m at 1.225 kg/m³, ∝ 1/ρ) far "
+        "below the chord; past Kn ≈ 0.01 the flow is rarefied.",
+        lambda f: _one(
+            _knudsen(f) > 0.01,
+            ("flow",),
+            ("density",),
+            f"the flow is rarefied: Knudsen number {_knudsen(f):.3g} at "
+            f"ρ = {f.scales.density:g} kg/m³ over a chord of {2 * f.scales.semichord:g} m",
+            "check density and semichord (and their units)",
+        ),
+    ),
+    Rule(
+        "flow.density",
+        "ρ ≤ 100 kg/m³",
+        "refuse",
+        "no gas a wing flies or is tested in is this dense: air at sea level is 1.2 kg/m³, a "
+        "heavy-gas tunnel about 4, a tunnel pressurised to 40 bar about 50; beyond 100 the "
+        "fluid is not a gas (the aerodynamics assume one).",
+        lambda f: _one(
+            f.scales.density > 100.0,
+            ("flow",),
+            ("density",),
+            f"ρ = {f.scales.density:g} kg/m³ is denser than any gas",
+            "check the density and its unit (kg/m³)",
+        ),
+    ),
+    Rule(
+        "flow.speed_of_sound",
+        "50 m/s ≤ a ≤ 2000 m/s",
+        "refuse",
+        "the speed of sound of gases at flight and tunnel temperatures runs from about "
+        "130 m/s (SF₆) to 1300 m/s (hydrogen).",
+        lambda f: _one(
+            not 50.0 <= f.scales.speed_of_sound <= 2000.0,
+            ("flow",),
+            ("speed_of_sound",),
+            f"a = {f.scales.speed_of_sound:g} m/s is no gas's speed of sound",
+            "check the value and its unit (m/s)",
+        ),
+    ),
+    Rule(
+        "section.elastic_axis, section.flap.hinge",
+        "a < c_β",
+        "refuse",
+        "the pitch axis is on the wing ahead of the flap: with the elastic axis at or aft of "
+        "the hinge the section pitches about a point on its own flap, which the flap's "
+        "aerodynamic and inertial terms (about a and c_β) do not describe.",
+        lambda f: _one(
+            f.section.flap is not None and f.section.elastic_axis >= f.section.flap.hinge,
+            ("section",),
+            ("elastic_axis",),
+            f"the elastic axis a = {f.section.elastic_axis:g} is not ahead of the flap hinge "
+            f"c_β = {f.section.flap.hinge if f.section.flap else 0:g}",
+            "move the elastic axis forward or the hinge aft (both in semichords aft of midchord)",
+        ),
+    ),
+    Rule(
+        "section.flap.hinge",
+        "c_β ≥ 0",
+        "note",
+        "a hinge ahead of midchord makes a flap of more than half the chord: more a hinged "
+        "wing than a trailing-edge flap.",
+        lambda f: _one(
+            f.section.flap is not None and f.section.flap.hinge < 0.0,
+            ("section", "flap"),
+            ("hinge",),
+            f"the flap spans {(1 - (f.section.flap.hinge if f.section.flap else 0)) / 2:.0%} "
+            "of the chord",
+        ),
+    ),
+    Rule(
+        "actuator.max_deflection",
+        "β_max ≤ 90°",
+        "refuse",
+        "a flap turned past 90° faces (then reverses into) the flow; the flap loads are "
+        "linear in β, which no flow obeys that far.",
+        lambda f: _one(
+            (_max_deflection(f) or 0.0) > math.pi / 2,
+            ("actuator",),
+            ("max_deflection",),
+            f"β_max = {_max_deflection(f) or 0.0:.4g} rad "
+            f"({math.degrees(_max_deflection(f) or 0.0):.4g}°) is beyond 90°",
+            'flap limits are a few degrees, e.g. "4 deg"',
+        ),
+    ),
+    Rule(
+        "actuator.max_deflection",
+        "β_max ≤ 20°",
+        "note",
+        "the flap aerodynamics are linear (attached potential flow); flow separates from a "
+        "flap beyond about 15–20°, so results near such deflections are optimistic.",
+        lambda f: _one(
+            math.radians(20.0) < (_max_deflection(f) or 0.0) <= math.pi / 2,
+            ("actuator",),
+            ("max_deflection",),
+            f"β_max = {math.degrees(_max_deflection(f) or 0.0):.4g}° is beyond the linear "
+            "range of flap aerodynamics (≈ 20°)",
+        ),
+    ),
+    Rule(
+        "approximation (its k grid)",
+        "k_max ≥ ω_min/V̄_max",
+        "refuse",
+        "every mode of the section oscillates at k = ω/V̄ ≥ ω_min/V̄_max in the searched "
+        "interval; a fit on a grid below that is extrapolated at every speed, and its error "
+        "measured on its own grid means nothing.",
+        lambda f: _rfa_grid(f),
+    ),
+    Rule(
+        "approximation, section",
+        f"n_states ≤ {MAX_MODEL_STATES}",
+        "refuse",
+        "each speed of the sweep (and each simulation step) works on the full state space "
+        f"(cost ∝ n³); past {MAX_MODEL_STATES} states (≈ 38 lags on 3 DOFs) a run takes "
+        "minutes to hours.",
+        lambda f: _one(
+            model_states(f.section.dof, f.providers) > MAX_MODEL_STATES,
+            ("approximation",),
+            ("lags",)
+            if hasattr(getattr(f.providers.get("approximation"), "settings", None), "lags")
+            else (),
+            f"the model would have {model_states(f.section.dof, f.providers)} states "
+            f"(limit {MAX_MODEL_STATES})",
+            "use fewer lags (4 fit the paper's loads to 0.2%)",
+        ),
+    ),
+    Rule(
+        "simulation.duration, simulation.time_step",
+        f"≤ {MAX_SIMULATION_SAMPLES:.0e} samples per simulation",
+        "refuse",
+        "every sample of every state is kept in memory (and in the recording); the number of "
+        "samples is duration/time_step per speed ratio.",
+        lambda f: _simulation_findings(
+            f,
+            lambda sim, est: (
+                f"{est.samples:.3g} samples per speed (duration {sim.duration:g} / Δt̄ "
+                f"{est.time_step:g}) exceed the limit of {MAX_SIMULATION_SAMPLES:.0e}"
+                if est.samples > MAX_SIMULATION_SAMPLES
+                else None
+            ),
+            "duration",
+            _STEPS_HINT,
+        ),
+    ),
+    Rule(
+        "simulation (all entries)",
+        f"≤ {MAX_MEMORY_BYTES / 2**30:g} GiB of time histories",
+        "refuse",
+        "the time histories of all simulations are held until the results are written.",
+        lambda f: _memory(f),
+    ),
+)
+
+
+def _rfa_grid(f: Facts) -> list[Finding]:
+    approximation = f.providers.get("approximation")
+    if approximation is None:
+        return []
+    grid = approximation.reduced_frequencies()
+    k_top = float(max(grid)) if len(grid) else 0.0
+    needed = _lowest_structural_frequency(f) / f.stability.speeds[1]
+    has_key = hasattr(getattr(approximation, "settings", None), "max_reduced_frequency")
+    return _one(
+        k_top < needed,
+        ("approximation",),
+        ("max_reduced_frequency",) if has_key else (),
+        f"the fit's grid ends at k = {k_top:g}, but the slowest mode is at k ≥ {needed:.3g} "
+        f"at every searched speed (ω_min/V̄_max = {needed:.3g})",
+        f"fit up to at least k = {max(1.0, 2 * needed):.3g}",
+    )
+
+
+def _memory(f: Facts) -> list[Finding]:
+    states = model_states(f.section.dof, f.providers)
+    estimates = [(simulation_estimate(sim, states), sim) for sim in f.simulations]
+    total = sum(e.memory_bytes * len(sim.speed_ratios) for e, sim in estimates)
+    single = any(e.samples > MAX_SIMULATION_SAMPLES for e, _ in estimates)  # said already
+    return _one(
+        total > MAX_MEMORY_BYTES and not single,
+        ("simulation", 0),
+        ("duration",),
+        f"the simulations would hold about {total / 2**30:.3g} GiB of time histories "
+        f"(limit {MAX_MEMORY_BYTES / 2**30:g} GiB)",
+        "shorten duration, raise time_step, or simulate fewer speed_ratios",
+    )
+
+
+def check(facts: Facts) -> tuple[list[tuple[Rule, Finding]], list[str]]:
+    """Apply every rule: (refusals with their finding, notes as text)."""
+    refusals: list[tuple[Rule, Finding]] = []
+    notes: list[str] = []
+    for rule in RULES:
+        for finding in rule.check(facts):
+            if rule.action == "refuse":
+                refusals.append((rule, finding))
+            else:
+                notes.append(f"{_place(finding)}: {finding.found}")
+    return refusals, notes
+
+
+def _place(finding: Finding) -> str:
+    table = ".".join(str(p) for p in finding.table if not isinstance(p, int))
+    key = ".".join(str(k) for k in finding.key)
+    return f"[{table}] {key}".strip() if table else key
+
+
+def reference_rows() -> list[tuple[str, str, str, str]]:
+    """(key, bound, action, reason) of every rule, for the case-file reference."""
+    return [(r.key, r.bound, r.action, r.reason) for r in RULES]
+
+
+def review(collector: Any, facts: Facts | None) -> tuple[str, ...]:
+    """Add every refusal to ``collector`` (a ``ProblemCollector``); return the notes.
+
+    The loader's one hook: called once the tables are valid on their own (``facts`` is
+    ``None`` when they are not, and nothing is reviewed).
+    """
+    if facts is None:
+        return ()
+    refusals, notes = check(facts)
+    for _rule, finding in refusals:
+        collector.add(finding.found, finding.table, finding.key, finding.hint)
+    return tuple(notes)

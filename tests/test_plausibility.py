@@ -1,0 +1,235 @@
+"""Issue 10, classes 1–3: non-finite values, physical plausibility and resource limits.
+
+Each hostile value is put into a shipped case and checked through the CLI in process: the
+refusal is one located line (exit 2), or a note lets the run go ahead.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from aeroscale.case.plausibility import RULES
+from aeroscale.cli import main
+from aeroscale.output import _cell
+from tests.conftest import ROOT
+
+GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
+CONTROL = ROOT / "cases" / "presente2001" / "full_scale_control.toml"
+
+
+def _cli(argv, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    out, err = capsys.readouterr()
+    return exit_info.value.code, out, err
+
+
+def _case(tmp_path, base, old, new, name="case.toml"):
+    text = base.read_text()
+    assert text.count(old) >= 1, old
+    path = tmp_path / name
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+REFUSED = [
+    # non-finite values and overflow (class 1): refused in the Settings base, every table
+    (
+        GOOD,
+        'semichord = "35 in"',
+        "semichord = inf",
+        r"10: \[section\] semichord: expected a length, got inf",
+    ),
+    (
+        GOOD,
+        'semichord = "35 in"',
+        'semichord = "inf m"',
+        r'10: \[section\] semichord: expected a length, got "inf m"',
+    ),
+    (GOOD, 'semichord = "35 in"', 'semichord = "1e400 m"', r"10: \[section\] semichord: .*1e400 m"),
+    (
+        GOOD,
+        'frequency = "110 rad/s"',
+        "frequency = inf",
+        r"16: \[section.pitch\] frequency: expected an angular rate, got inf",
+    ),
+    (
+        GOOD,
+        "mass_ratio = 25.6",
+        "mass_ratio = inf",
+        r"11: \[section\] mass_ratio: expected a finite number, got inf",
+    ),
+    (
+        GOOD,
+        "mass_ratio = 25.6",
+        "mass_ratio = -inf",
+        r"11: \[section\] mass_ratio: expected a finite number, got -inf",
+    ),
+    (
+        GOOD,
+        "max_reduced_frequency = 1.3",
+        "max_reduced_frequency = nan",
+        r"39: \[approximation\] max_reduced_frequency: expected a finite number",
+    ),
+    # derived quantities that overflow
+    (
+        GOOD,
+        'atmosphere = "sea-level"',
+        "density = 1e308",
+        r"10: \[section\] semichord: mass per span .* not a finite positive number",
+    ),
+    # physical nonsense (class 2)
+    (
+        GOOD,
+        "mass_ratio = 25.6",
+        "mass_ratio = 1e-12",
+        r"11: \[section\] mass_ratio: μ = 1e-12 is below 0.1",
+    ),
+    (
+        GOOD,
+        'semichord = "35 in"',
+        "semichord = 1e-300",
+        r"10: \[section\] semichord: .*not a finite positive number",
+    ),
+    (
+        GOOD,
+        'semichord = "35 in"',
+        'semichord = "100 km"',
+        r"10: \[section\] semichord: the lowest searched speed V̄ = 0.1 is flight Mach 3232",
+    ),
+    (
+        GOOD,
+        'semichord = "35 in"',
+        'semichord = "1 mm"',
+        r"10: \[section\] semichord: the chord Reynolds number at V̄ = 5 is only",
+    ),
+    (
+        GOOD,
+        'atmosphere = "sea-level"',
+        "density = 2000.0",
+        r"30: \[flow\] density: ρ = 2000 kg/m³ is denser than any gas",
+    ),
+    (
+        GOOD,
+        'atmosphere = "sea-level"',
+        "density = 1e-9",
+        r"30: \[flow\] density: the flow is rarefied",
+    ),
+    (
+        GOOD,
+        'atmosphere = "sea-level"',
+        'speed_of_sound = "5 m/s"',
+        r"30: \[flow\] speed_of_sound: a = 5 m/s",
+    ),
+    (
+        GOOD,
+        "elastic_axis = -0.2",
+        "elastic_axis = 0.9",
+        r"12: \[section\] elastic_axis: the elastic axis a = 0.9 is not ahead of the flap hinge",
+    ),
+    (GOOD, "hinge = 0.8", "hinge = -0.99", r"12: \[section\] elastic_axis: .*c_β = -0.99"),
+    (
+        GOOD,
+        "max_reduced_frequency = 1.3",
+        "max_reduced_frequency = 1e-6",
+        r"39: \[approximation\] max_reduced_frequency: the fit's grid ends at k = 1e-06",
+    ),
+    (
+        CONTROL,
+        'max_deflection = "4 deg"',
+        'max_deflection = "100 deg"',
+        r"49: \[actuator\] max_deflection: β_max = 1.745 rad \(100°\) is beyond 90°",
+    ),
+    (
+        CONTROL,
+        'max_deflection = "4 deg"',
+        "max_deflection = 1e308",
+        r"49: \[actuator\] max_deflection: β_max = 1e\+308 rad",
+    ),
+    # resource limits (class 3): refused before anything is allocated
+    (
+        CONTROL,
+        "duration = 200.0",
+        "duration = 1e9",
+        r"68: \[simulation\] duration: 2.5e\+10 samples per speed",
+    ),
+    (
+        CONTROL,
+        "duration = 200.0",
+        "duration = 200.0\ntime_step = 1e-7",
+        r"68: \[simulation\] duration: 2e\+09 samples per speed",
+    ),
+    (
+        CONTROL,
+        "lags = [0.025, 0.15, 0.6, 1.2]",
+        "frequency_count = 2000\nlags = ["
+        + ", ".join(f"{0.01 * (i + 1):.2f}" for i in range(400))
+        + "]",
+        r"41: \[approximation\] lags: the model would have 1206 states \(limit 120\)",
+    ),
+]
+
+
+@pytest.mark.parametrize(("base", "old", "new", "first"), REFUSED, ids=[r[2][:40] for r in REFUSED])
+def test_hostile_value_is_refused_with_one_located_line(base, old, new, first, capsys, tmp_path):
+    path = _case(tmp_path, base, old, new)
+    code, out, err = _cli(["run", str(path), "-o", str(tmp_path / "out"), "--no-record"], capsys)
+    assert code == 2, err
+    lines = err.splitlines()
+    assert any(re.match(re.escape(str(path)) + ":" + first, line) for line in lines[:-1]), err
+    assert all(line.startswith(f"{path}:") for line in lines[:-1])
+    assert "Traceback" not in err and out == ""
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_suspicious_value_is_a_note_in_results_and_summary(capsys, tmp_path):
+    path = _case(tmp_path, GOOD, "hinge = 0.8", "hinge = -0.1")
+    code, out, err = _cli(["run", str(path), "-o", str(tmp_path / "out"), "--no-record"], capsys)
+    assert code == 0, err
+    note = "[section.flap] hinge: the flap spans 55% of the chord"
+    assert f"note: {note}" in out
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert note in results["notes"]
+
+
+def test_check_prints_notes_on_stderr(capsys, tmp_path):
+    path = _case(tmp_path, CONTROL, 'max_deflection = "4 deg"', 'max_deflection = "25 deg"')
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 0
+    assert "note: [actuator] max_deflection: β_max = 25° is beyond the linear range" in err
+
+
+def test_every_shipped_case_passes_every_rule_without_a_note(capsys):
+    for path in sorted((ROOT / "cases").rglob("*.toml")):
+        code, _, err = _cli(["check", str(path)], capsys)
+        assert code == 0 and "note:" not in err, (path, err)
+
+
+def test_every_rule_has_a_reason_and_an_action():
+    for rule in RULES:
+        assert rule.action in ("refuse", "note")
+        assert len(rule.reason) > 40, rule.key
+
+
+def test_a_supersonic_flight_speed_is_a_note(capsys, tmp_path):
+    path = _case(tmp_path, GOOD, 'semichord = "35 in"', 'semichord = "20 m"')
+    code, out, err = _cli(["run", str(path), "-o", str(tmp_path / "out"), "--no-record"], capsys)
+    assert code == 0, err
+    assert "note: flutter: V̄ = 2.455 is flight Mach 15.87 (supersonic)" in out
+
+
+@pytest.mark.parametrize(
+    ("value", "width", "spec", "text"),
+    [
+        (0.7054, 8, ".4f", "  0.7054"),
+        (79345.6951, 8, ".4f", " 7.935e+04"),
+        (None, 9, ".2f", "        —"),
+    ],
+)
+def test_summary_cells_never_run_together(value, width, spec, text):
+    cell = _cell(value, width, spec)
+    assert cell == text
+    assert cell.startswith(" ")  # a separator even when the number is wider than its column

@@ -500,6 +500,11 @@ def closed_loop(
                 case.scales,
                 speed_ratio=ratio,
             )
+            if result.overflow_at is not None:
+                notes.append(
+                    f"simulation '{settings.name}' at {ratio:g} V̄_F diverged past any finite "
+                    f"amplitude at t̄ = {result.overflow_at:.4g}; its record stops there"
+                )
             reported, aerodynamic, flight = machs(speed)
             simulations.append(
                 dataclasses.replace(

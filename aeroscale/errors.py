@@ -15,6 +15,9 @@ EXIT_ANALYSIS = 1
 EXIT_INVALID_CASE = 2
 EXIT_PLUGIN = 3
 EXIT_USAGE = 4
+#: Interrupted by SIGINT (Ctrl-C) or terminated by SIGTERM: 128 + the signal number, as shells do.
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
 
 
 class AeroscaleError(Exception):

@@ -1,51 +1,25 @@
 """Write a run's outputs atomically and print its summary.
 
-Everything is written into a temporary sibling folder, which replaces the output folder in one
-rename once complete; a failed or interrupted run leaves the previous outputs (or nothing),
-never a half-written folder that looks whole.
+Everything is written into a staging folder beside the output folder and moved in once complete
+(:mod:`aeroscale.folder`: manifest, lock, staging); a failed or interrupted run leaves the
+previous outputs (or nothing), never a half-written folder that looks whole, and never touches
+a file it did not write.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from aeroscale.case.model import Case
 from aeroscale.case.render import render_resolved
 from aeroscale.errors import PluginError, UsageError
+from aeroscale.folder import check_output_folder, install, staging_folder
 from aeroscale.providers import RecorderProvider
 from aeroscale.results import Results
-
-#: Written into every output folder; only folders holding it are ever replaced.
-MARKER = ".aeroscale-run"
-
-
-def check_output_folder(folder: Path) -> None:
-    """Refuse an output path that is not a fresh or earlier aeroscale output folder.
-
-    Raises
-    ------
-    UsageError
-        If ``folder`` is a file, or an existing folder with content aeroscale did not write.
-    """
-    folder = Path(folder)
-    if not folder.name or folder.name in (".", ".."):
-        raise UsageError(f"{folder}: name the output folder itself (e.g. -o runs/my-case)")
-    if folder.exists() and not folder.is_dir():
-        raise UsageError(f"{folder}: exists and is not a folder; choose another -o")
-    if folder.is_dir() and any(folder.iterdir()) and not (folder / MARKER).exists():
-        raise UsageError(
-            f"{folder}: exists and is not an aeroscale output folder, so it is not replaced "
-            "(choose another -o, or remove it)"
-        )
-    for parent in folder.parents:
-        if parent.exists() and not parent.is_dir():
-            raise UsageError(f"{parent}: is a file, so {folder} cannot be created")
 
 
 def write_outputs(
@@ -53,8 +27,8 @@ def write_outputs(
 ) -> dict[str, Path]:
     """Write results.json, the resolved case and each recorder's file into ``folder``.
 
-    The folder is assembled beside its destination and renamed into place; an existing
-    destination is replaced only if it is an earlier aeroscale output folder.
+    The files are assembled in a staging folder beside the destination and moved in (see
+    :mod:`aeroscale.folder`): only files an earlier run wrote are ever replaced.
 
     Returns the final path of each file, by role.
 
@@ -69,21 +43,17 @@ def write_outputs(
     check_output_folder(folder)
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(
-            tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".partial", dir=folder.parent)
-        )
-        umask = os.umask(0)
-        os.umask(umask)
-        staging.chmod(0o777 & ~umask)
+        staging = staging_folder(folder)
     except OSError as exc:
         raise UsageError(f"{folder}: cannot create the output folder: {exc.strerror}") from exc
     written: dict[str, Path] = {}
     try:
-        (staging / MARKER).write_text("written by aeroscale; safe to replace\n")
         document = results.to_json()
-        (staging / "results.json").write_text(json.dumps(document, indent=2) + "\n")
+        (staging / "results.json").write_text(
+            json.dumps(document, indent=2) + "\n", encoding="utf-8"
+        )
         written["results"] = folder / "results.json"
-        (staging / "case.resolved.toml").write_text(render_resolved(case))
+        (staging / "case.resolved.toml").write_text(render_resolved(case), encoding="utf-8")
         written["case"] = folder / "case.resolved.toml"
         for recorder in recorders:
             name = f"{folder.name}{recorder.suffix}"
@@ -95,7 +65,8 @@ def write_outputs(
                     " (run with --no-record to skip the recording)"
                 ) from exc
             written[recorder.kind] = folder / name
-        _replace_folder(staging, folder)
+        names = sorted(p.name for p in staging.iterdir())  # a recorder may add files
+        install(staging, folder, names)
     except OSError as exc:
         shutil.rmtree(staging, ignore_errors=True)
         raise UsageError(f"{folder}: cannot write the outputs: {exc.strerror}") from exc
@@ -103,16 +74,6 @@ def write_outputs(
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return written
-
-
-def _replace_folder(staging: Path, folder: Path) -> None:
-    if folder.exists():
-        trash = folder.with_name(f".{folder.name}.old-{os.getpid()}")
-        os.replace(folder, trash)
-        os.replace(staging, folder)
-        shutil.rmtree(trash, ignore_errors=True)
-    else:
-        os.replace(staging, folder)
 
 
 def _fmt(value: Any, spec: str = ".4f") -> str:

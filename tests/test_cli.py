@@ -132,7 +132,7 @@ def test_run_writes_results_and_resolved_case(capsys, tmp_path):
     code, out, err = _cli(["run", str(GOOD), "-o", str(output), "--no-record"], capsys)
     assert code == 0, err
     assert sorted(p.name for p in output.iterdir()) == [
-        ".aeroscale-run",
+        ".aeroscale-manifest.json",
         "case.resolved.toml",
         "results.json",
     ]
@@ -185,19 +185,14 @@ def test_a_failed_write_leaves_no_output_folder(capsys, monkeypatch, tmp_path, e
 
 def test_a_failed_write_leaves_previous_outputs_intact(capsys, monkeypatch, tmp_path):
     output = tmp_path / "out"
-    output.mkdir()
-    (output / ".aeroscale-run").write_text("an earlier run\n")
-    (output / "results.json").write_text('{"case": "previous"}\n')
+    code, _, err = _cli(["run", str(GOOD), "-o", str(output), "--no-record"], capsys)
+    assert code == 0, err
     (output / "notes.txt").write_text("kept\n")
+    before = {p.name: p.read_bytes() for p in output.iterdir()}
     _inject_recorder(monkeypatch, PluginError("the failing recorder failed"))
     code, _, _ = _cli(["run", str(GOOD), "-o", str(output), "--json", "--no-record"], capsys)
     assert code == 3
-    assert sorted(p.name for p in output.iterdir()) == [
-        ".aeroscale-run",
-        "notes.txt",
-        "results.json",
-    ]
-    assert (output / "results.json").read_text() == '{"case": "previous"}\n'
+    assert {p.name: p.read_bytes() for p in output.iterdir()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
@@ -237,6 +232,7 @@ def test_a_folder_aeroscale_did_not_write_is_never_replaced(capsys, tmp_path):
     code, out, err = _cli(["run", str(GOOD), "-o", str(precious), "--no-record"], capsys)
     assert code == 4 and out == ""
     assert "is not an aeroscale output folder" in err.splitlines()[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["thesis"]  # no lock left behind
     assert (precious / "thesis.tex").read_text() == "years of work\n"
     # A file, and an output inside a file, are refused the same way.
     note = tmp_path / "note.txt"
@@ -251,7 +247,7 @@ def test_an_earlier_run_is_replaced(capsys, tmp_path):
     for _ in range(2):
         code, _, err = _cli(["run", str(GOOD), "-o", str(output), "--no-record"], capsys)
         assert code == 0, err
-    assert (output / ".aeroscale-run").exists() and (output / "results.json").exists()
+    assert (output / ".aeroscale-manifest.json").exists() and (output / "results.json").exists()
     umask = os.umask(0)
     os.umask(umask)
     assert output.stat().st_mode & 0o777 == 0o777 & ~umask  # not mkdtemp's private 0700

@@ -59,14 +59,35 @@ def load_case(path: str | Path, registry: Registry | None = None) -> Case:
     path = Path(path)
     label = str(path)
     try:
-        text = path.read_bytes().decode("utf-8-sig")  # a byte-order mark is not TOML
+        text = _read_case_bytes(path).decode("utf-8-sig")  # a byte-order mark is not TOML
     except FileNotFoundError:
         raise CaseError([Problem("no such file", file=label, hint="check the path")]) from None
     except UnicodeDecodeError as exc:
         raise CaseError([Problem(f"not UTF-8 text ({exc.reason})", file=label, line=1)]) from None
     except OSError as exc:
-        raise CaseError([Problem(f"cannot read: {exc.strerror}", file=label)]) from None
+        raise CaseError(
+            [Problem(f"cannot read: {exc.strerror}", file=label, hint="check the path")]
+        ) from None
     return load_case_text(text, label, path, registry)
+
+
+#: A case file is a page of TOML; anything this large is not one (and /dev/zero never ends).
+MAX_CASE_BYTES = 4 * 2**20
+
+
+def _read_case_bytes(path: Path) -> bytes:
+    """The file's bytes; a folder, a device or a pipe is refused before it is read."""
+    import stat
+
+    mode = path.stat().st_mode  # FileNotFoundError, PermissionError: reported by the caller
+    if not stat.S_ISREG(mode):
+        what = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
+        raise OSError(0, f"{what}, not a case file")
+    with path.open("rb") as stream:
+        data = stream.read(MAX_CASE_BYTES + 1)
+    if len(data) > MAX_CASE_BYTES:
+        raise OSError(0, f"larger than {MAX_CASE_BYTES // 2**20} MiB, so not a case file")
+    return data
 
 
 def load_case_text(
@@ -75,6 +96,8 @@ def load_case_text(
     """Validate case-file source text (see :func:`load_case`)."""
     try:
         document = tomllib.loads(text)
+    except RecursionError:  # tomllib (and pydantic) recurse once per level of nesting
+        raise _too_deep(text, label) from None
     except tomllib.TOMLDecodeError as exc:
         message = str(exc)
         match = _TOML_POSITION.search(message)
@@ -95,7 +118,38 @@ def load_case_text(
 
         registry = default_registry()
     collector = ProblemCollector(label, LineLocator(text), document)
-    return _resolve(document, collector, registry, path)
+    try:
+        return _resolve(document, collector, registry, path)
+    except RecursionError:
+        raise _too_deep(text, label) from None
+
+
+#: Deepest nesting of arrays and inline tables a case file may have (cases need 2 or 3).
+MAX_NESTING = 50
+
+
+def _too_deep(text: str, label: str) -> CaseError:
+    """The nesting is reported at the first line where it passes ``MAX_NESTING``."""
+    depth, where = 0, 1
+    for number, line in enumerate(text.splitlines(), start=1):
+        for char in line:
+            depth += (char in "[{") - (char in "]}")
+            if depth > MAX_NESTING:
+                return _nesting_problem(label, number)
+    return _nesting_problem(label, where)
+
+
+def _nesting_problem(label: str, where: int) -> CaseError:
+    return CaseError(
+        [
+            Problem(
+                f"arrays or inline tables nested more than {MAX_NESTING} levels deep",
+                file=label,
+                line=where,
+                hint="a case file needs two or three levels",
+            )
+        ]
+    )
 
 
 def _resolve(

@@ -104,12 +104,21 @@ def _knudsen(f: Facts) -> float:
     return path / (2.0 * f.scales.semichord)
 
 
-def _lowest_structural_frequency(f: Facts) -> float:
+def _structural_frequencies(f: Facts) -> list[float]:
+    """Natural frequencies of the section in vacuum, in ω_α units."""
     import numpy as np
     import scipy.linalg
 
     values = scipy.linalg.eigvals(f.section.stiffness_matrix(), f.section.mass_matrix()).real
-    return float(np.sqrt(np.abs(values)).min())
+    return sorted(float(w) for w in np.sqrt(np.abs(values)))
+
+
+def _lowest_structural_frequency(f: Facts) -> float:
+    return _structural_frequencies(f)[0]
+
+
+def _highest_structural_frequency(f: Facts) -> float:
+    return _structural_frequencies(f)[-1]
 
 
 def _derived_finite(f: Facts) -> list[Finding]:
@@ -349,6 +358,71 @@ RULES: tuple[Rule, ...] = (
             f"(limit {MAX_MODEL_STATES})",
             "use fewer lags (4 fit the paper's loads to 0.2%)",
         ),
+    ),
+    Rule(
+        "simulation.speed_ratios",
+        "V̄/V̄_F ≤ 1000",
+        "refuse",
+        "the plant's aerodynamic terms grow as V̄²: a thousand times the flutter speed is no "
+        "flight condition, and its matrices lose every digit to rounding.",
+        lambda f: [
+            Finding(
+                ("simulation", i),
+                ("speed_ratios",),
+                f"a speed ratio of {max(sim.speed_ratios):g} is beyond 1000 V̄_F",
+                "simulate near the flutter speed, e.g. [1.0, 1.025, 1.05]",
+            )
+            for i, sim in enumerate(f.simulations)
+            if max(sim.speed_ratios) > 1000.0
+        ],
+    ),
+    Rule(
+        "simulation.speed_ratios",
+        "V̄/V̄_F ≤ 2",
+        "note",
+        "flutter suppression is studied near the flutter speed; far above it the plant, the "
+        "RFA's Mach number (kept at the flutter point's) and a gain designed there are "
+        "extrapolations.",
+        lambda f: [
+            Finding(
+                ("simulation", i),
+                ("speed_ratios",),
+                f"'{sim.name}' simulates {max(sim.speed_ratios):g} V̄_F, far above the "
+                "flutter speed",
+            )
+            for i, sim in enumerate(f.simulations)
+            if 2.0 < max(sim.speed_ratios) <= 1000.0
+        ],
+    ),
+    Rule(
+        "simulation.time_step",
+        "Δt̄ < duration and Δt̄·ω_max ≤ 1",
+        "refuse",
+        "the controller is sampled once per step: a step longer than the record samples "
+        "nothing, and a step beyond 1/ω_max of the fastest structural mode (in ω_α units) "
+        "misses its motion, so the saturation model's step map no longer moves the flap the "
+        "way the command pushes it.",
+        lambda f: [
+            Finding(
+                ("simulation", i),
+                ("time_step",),
+                f"time_step = {sim.time_step:g} is "
+                + (
+                    f"longer than the duration {sim.duration:g}"
+                    if sim.time_step >= sim.duration
+                    else f"too long for the fastest mode (Δt̄·ω_max = "
+                    f"{sim.time_step * _highest_structural_frequency(f):.3g} > 1)"
+                ),
+                f"use at most {min(sim.duration / 10, 1 / _highest_structural_frequency(f)):.3g}"
+                ", or leave time_step out for the automatic step",
+            )
+            for i, sim in enumerate(f.simulations)
+            if sim.time_step is not None
+            and (
+                sim.time_step >= sim.duration
+                or sim.time_step * _highest_structural_frequency(f) > 1.0
+            )
+        ],
     ),
     Rule(
         "simulation.duration, simulation.time_step",

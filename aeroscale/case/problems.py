@@ -103,6 +103,9 @@ class ProblemCollector:
     ) -> None:
         seen: set[tuple[Any, ...]] = set()
         errors = [(error, *_split_loc(model, table, error["loc"])) for error in exc.errors()]
+        # Of a union's alternatives, the one the value was meant for speaks first: an error
+        # about the value (a bound) before "expected a list" from a member of another type.
+        errors.sort(key=lambda e: e[0]["type"] in _TYPE_MISMATCH)
         # A misspelt key is reported once, as an unknown key with "did you mean", not also as
         # the required key it was meant to be.
         misspelt: set[tuple[Any, ...]] = set()
@@ -147,7 +150,9 @@ class ProblemCollector:
             if field is not None and name in nested_tables(model):  # type: ignore[arg-type]
                 return "missing table", f"add a [{_table_name((*table, name))}] table"
             description = field.description if field is not None else ""
-            add = f"add {name} = {example(unit)}" if unit else f"add {name}"
+            examples = field.examples if field is not None else None
+            shown = _toml(examples[0]) if examples else example(unit) if unit else None
+            add = f"add {name} = {shown}" if shown else f"add {name}"
             return "missing required key", f"{add}: {description}".rstrip(": ")
         if kind in _BOUND_WORDS:
             attribute, symbol = _BOUND_WORDS[kind]
@@ -187,44 +192,90 @@ class ProblemCollector:
 def _split_loc(
     model: type[Settings], table: tuple[str | int, ...], loc: Sequence[str | int]
 ) -> tuple[tuple[str | int, ...], tuple[str | int, ...], type[BaseModel]]:
-    """Split a pydantic location into (table path, key path, model owning the key)."""
+    """Split a pydantic location into (table path, key path, model owning the key).
+
+    The location is walked against the models themselves: after a field whose type is a
+    union, pydantic inserts the member's tag (``'float'``, ``'constrained-float'``,
+    ``'list[...]'``, a class name, or a discriminator value such as ``'pitch-rate'``), which is
+    never a key of the file; a list adds an item index. Only the parts that are keys are kept,
+    so the raw value is looked up at the path the user wrote.
+    """
     current: type[BaseModel] = model
     sub_table = list(table)
     rest = list(loc)
     while rest:
-        tables = nested_tables(current)  # type: ignore[arg-type]
         head = rest[0]
-        if isinstance(head, str) and head in tables and len(rest) > 1:
-            members = {
-                t.__name__: t
-                for t in _annotation_types(current.model_fields[head].annotation)
-                if isinstance(t, type) and issubclass(t, BaseModel)
-            }
-            sub_table.append(rest.pop(0))
-            current = tables[head]
-            # drop a union tag such as 'FlapSettings' (never a key: it may be an unknown one)
-            if len(rest) > 1 and isinstance(rest[0], str) and rest[0] in members:
-                current = members[str(rest.pop(0))]
-            continue
+        field = current.model_fields.get(head) if isinstance(head, str) else None
+        if field is None:
+            break
+        members = _model_members(field.annotation)
+        if members and len(rest) > 1:
+            tag = rest[1]
+            chosen = _member_for_tag(members, tag)
+            if chosen is not None:  # a union of tables: drop the tag, go into the member
+                sub_table.append(rest.pop(0))
+                rest.pop(0)
+                current = chosen
+                continue
+            if len(members) == 1:  # a table (or an optional one): no tag, its keys follow
+                sub_table.append(rest.pop(0))
+                current = members[0]
+                continue
         break
     key: list[str | int] = []
-    for part in rest:
-        if key and isinstance(part, str) and not _is_field_like(part):
-            break  # union member tags like 'float' or "literal['matched']"
-        key.append(part)
-    return tuple(sub_table), tuple(key[:1] if _tagged(rest) else key), current
+    if rest:
+        key.append(rest[0])
+        for part in rest[1:]:
+            if isinstance(part, int):
+                key.append(part)  # an item of a list
+            # any other part is a union member's tag: not a key
+    return tuple(sub_table), tuple(key), current
 
 
-def _is_field_like(part: str) -> bool:
-    return part.replace("_", "").replace("-", "").isalnum()
+def _toml(value: Any) -> str:
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return repr(value)
 
 
-def _tagged(rest: list[str | int]) -> bool:
-    return (
-        len(rest) > 1
-        and isinstance(rest[1], str)
-        and ("[" in rest[1] or rest[1] in ("float", "int", "str", "bool", "none"))
-    )
+def _model_members(annotation: Any) -> list[type[BaseModel]]:
+    return [
+        t for t in _annotation_types(annotation) if isinstance(t, type) and issubclass(t, BaseModel)
+    ]
+
+
+def _member_for_tag(members: list[type[BaseModel]], tag: Any) -> type[BaseModel] | None:
+    """The union member pydantic names ``tag``: by class name or by its discriminator value."""
+    import typing
+
+    if not isinstance(tag, str):
+        return None
+    for member in members:
+        if member.__name__ == tag:
+            return member
+        for field in member.model_fields.values():
+            if typing.get_origin(field.annotation) is typing.Literal and tag in typing.get_args(
+                field.annotation
+            ):
+                return member
+    return None
+
+
+#: Error types that only say the input is not of one union member's type.
+_TYPE_MISMATCH = {
+    "list_type",
+    "float_type",
+    "int_type",
+    "string_type",
+    "bool_type",
+    "model_type",
+    "dict_type",
+    "model_attributes_type",
+}
 
 
 def _table_name(table: Sequence[str | int]) -> str | None:

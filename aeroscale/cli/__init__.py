@@ -7,8 +7,9 @@ import sys
 from collections.abc import Sequence
 
 from aeroscale.errors import (
-    EXIT_ANALYSIS,
+    EXIT_INTERRUPTED,
     EXIT_OK,
+    EXIT_TERMINATED,
     EXIT_USAGE,
     AeroscaleError,
     AnalysisError,
@@ -32,8 +33,40 @@ def report(error: AeroscaleError) -> None:
         print(f"aeroscale: {error}", file=sys.stderr)
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that every ``finally`` and cleanup runs (staging
+    folders removed, the output lock released) exactly as for Ctrl-C."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
 def main(argv: Sequence[str] | None = None) -> None:
-    """Entry point of the ``aeroscale`` console script."""
+    """Entry point of the ``aeroscale`` console script.
+
+    Exit codes (``aeroscale.errors``): 0 ok, 1 analysis failed, 2 invalid case, 3 plugin
+    failed, 4 usage (including an output folder that may not be written or is locked by
+    another run), 130 interrupted (SIGINT), 143 terminated (SIGTERM). An interrupted or
+    terminated run keeps nothing half-written.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    else:  # pragma: no cover - signals can only be handled in the main thread
+        previous = None
+    try:
+        code = _main(argv)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+    sys.exit(code)
+
+
+def _main(argv: Sequence[str] | None) -> int:
+    _degrade_unencodable_output()
     import typer
     from typer._click.exceptions import ClickException
     from typer._click.exceptions import UsageError as ClickUsageError
@@ -54,13 +87,25 @@ def main(argv: Sequence[str] | None = None) -> None:
         code = EXIT_USAGE
     except Exit as exc:
         code = int(getattr(exc, "exit_code", EXIT_OK) or 0)
-    except Abort:
+    except (Abort, KeyboardInterrupt):
         print("aeroscale: interrupted", file=sys.stderr)
-        code = EXIT_ANALYSIS
-    except KeyboardInterrupt:
-        print("aeroscale: interrupted", file=sys.stderr)
-        code = EXIT_ANALYSIS
+        code = EXIT_INTERRUPTED
+    except Terminated:
+        print("aeroscale: terminated", file=sys.stderr)
+        code = EXIT_TERMINATED
     except AeroscaleError as exc:
         report(exc)
         code = exc.exit_code
-    sys.exit(code)
+    return code
+
+
+def _degrade_unencodable_output() -> None:
+    """Under an encoding that cannot show V̄, ω or °, (``PYTHONIOENCODING=ascii``, a C
+    locale), print replacement characters instead of failing with UnicodeEncodeError."""
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None and getattr(stream, "errors", "strict") == "strict":
+            try:
+                reconfigure(errors="backslashreplace")
+            except (ValueError, OSError):  # pragma: no cover - a closed or detached stream
+                pass

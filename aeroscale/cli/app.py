@@ -3,14 +3,34 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
+from typer.core import TyperCommand
 
-app = typer.Typer(
+
+class _Command(TyperCommand):
+    """A command whose usage line names a required argument plainly (``CASE``), as Unix usage
+    lines do, instead of typer's ``{CASE}``."""
+
+    def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:  # type: ignore[override]
+        pieces = super().collect_usage_pieces(ctx)
+        return [p[1:-1] if p.startswith("{") and p.endswith("}") else p for p in pieces]
+
+
+class _App(typer.Typer):
+    """Every command of the app uses :class:`_Command` unless it asks for another class."""
+
+    def command(self, *args: Any, **kwargs: Any) -> Any:
+        kwargs.setdefault("cls", _Command)
+        return super().command(*args, **kwargs)
+
+
+app = _App(
     name="aeroscale",
     help="Aeroservoelastic analysis and aeroelastic scaling of typical wing sections.",
-    add_completion=False,
+    add_completion=True,  # --install-completion / --show-completion for bash, zsh, fish
+    context_settings={"help_option_names": ["-h", "--help"]},
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
@@ -35,7 +55,9 @@ def _main(
     """Aeroservoelastic analysis and aeroelastic scaling of typical wing sections."""
 
 
-CaseArgument = Annotated[Path, typer.Argument(help="The case file (TOML).", show_default=False)]
+CaseArgument = Annotated[
+    Path, typer.Argument(help="The case file (TOML).", show_default=False, metavar="CASE")
+]
 
 
 @app.command()
@@ -87,7 +109,9 @@ def schema() -> None:
 
 @app.command()
 def view(
-    recording: Annotated[Path, typer.Argument(help="A .rrd recording.", show_default=False)],
+    recording: Annotated[
+        Path, typer.Argument(help="A .rrd recording.", show_default=False, metavar="RECORDING")
+    ],
 ) -> None:
     """Open a Rerun recording in the Rerun viewer."""
     from aeroscale.cli.view import view_command

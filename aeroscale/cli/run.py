@@ -7,8 +7,10 @@ import sys
 from pathlib import Path
 
 from aeroscale.case.load import load_case
+from aeroscale.case.model import Case
 from aeroscale.engine import run
-from aeroscale.output import check_output_folder, summary, write_outputs
+from aeroscale.folder import output_lock
+from aeroscale.output import summary, write_outputs
 from aeroscale.plugins import default_registry
 from aeroscale.providers import RecorderProvider
 
@@ -20,7 +22,11 @@ def run_command(
 ) -> None:
     folder = output if output is not None else Path("runs") / path.stem
     case = load_case(path)
-    check_output_folder(folder)  # before the analysis, not after it
+    with output_lock(folder):  # refused before the analysis, and held until written
+        _run_into(case, folder, json_only, record, figures)
+
+
+def _run_into(case: Case, folder: Path, json_only: bool, record: bool, figures: bool) -> None:
     results = run(case)
     recorders: list[RecorderProvider] = []
     registry = default_registry()

@@ -42,6 +42,7 @@ it — with negative power (energy returned by the flow) neglected.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -402,10 +403,18 @@ def simulate(
     fi, ri = flap_index, rate_index
     g_b, g_r = float(g[fi]), float(g[ri])
     if limits is not None and (g_b <= 0.0 or g_r <= 0.0):
+        # Over a step short against the plant's periods Γβ, Γβ' > 0 for a moment that pushes
+        # the flap; a negative one means either the step spans a good part of a period (the
+        # flap has swung back by the end of it) or the actuator pushes the wrong way.
+        radius = float(np.max(np.abs(np.linalg.eigvals(a)))) if n else 0.0
+        too_long = dt * radius > MAX_STEP_TIMES_RADIUS * 5
         raise AnalysisError(
             f"the control does not move the flap forward over a step (Γβ = {g_b:.3g}, "
-            f"Γβ' = {g_r:.3g})",
-            "check the actuator's force direction",
+            f"Γβ' = {g_r:.3g}, Δt̄ = {dt:.4g}, Δt̄·ρ(A) = {dt * radius:.3g})",
+            f"[[simulation]] time_step is too long for the plant: use at most "
+            f"{MAX_STEP_TIMES_RADIUS / radius:.3g}, or leave it out for the automatic step"
+            if too_long
+            else "check the actuator's force direction",
         )
     b_col = b[:, 0]
 
@@ -532,6 +541,44 @@ def simulate(
         stop_moment=stop,
         saturation=codes,
         time_step=dt,
+    )
+
+
+#: A state beyond this magnitude has left any physical meaning (ξ, α, β are O(1) at most) and
+#: is a step or two from overflowing to inf: the response is cut there.
+OVERFLOW = 1e100
+
+
+def finite_part(response: TimeResponse) -> tuple[TimeResponse, float | None]:
+    """The response up to its last sample with every value finite and below ``OVERFLOW``,
+    and the time t̄ it was cut at (``None`` when it was not): a diverging loop overflows
+    floats in finite time, and metrics of inf or NaN mean nothing."""
+    columns = [response.states, response.commanded[:, None], response.actuator_moment[:, None]]
+    if response.estimates is not None:
+        columns.append(response.estimates)
+    values = np.hstack(columns)
+    bad = ~np.all(np.isfinite(values) & (np.abs(values) < OVERFLOW), axis=1)
+    if not bad.any():
+        return response, None
+    cut = int(np.argmax(bad))
+    if cut < 2:
+        raise AnalysisError(
+            "the simulated response overflows within one step",
+            "lower speed_ratios or time_step",
+        )
+    keep = slice(0, cut)
+    return (
+        dataclasses.replace(
+            response,
+            time=response.time[keep],
+            states=response.states[keep],
+            estimates=None if response.estimates is None else response.estimates[keep],
+            commanded=response.commanded[keep],
+            actuator_moment=response.actuator_moment[keep],
+            stop_moment=response.stop_moment[keep],
+            saturation=response.saturation[keep],
+        ),
+        float(response.time[cut]),
     )
 
 
@@ -669,6 +716,9 @@ class SimulationResult:
     extra: dict[str, float | bool | None] = field(default_factory=dict)
     #: t̄ at which a forcing disturbance (a gust) ends; ``None`` for initial conditions.
     forced_until: float | None = None
+    #: t̄ at which the response left the finite range and its record was cut (see
+    #: :func:`finite_part`); ``None`` when it did not.
+    overflow_at: float | None = None
 
     # -- convenience views -------------------------------------------------------------------
     @property
@@ -721,6 +771,8 @@ class SimulationResult:
         disturbance still acts in the last tenth of the record, so decay cannot be judged)."""
         if self.decayed:
             return "decayed"
+        if self.overflow_at is not None:
+            return "diverged"
         duration = float(self.time[-1])
         if self.forced_until is not None and self.forced_until > 0.9 * duration:
             return "forced"
@@ -983,6 +1035,7 @@ def run_simulation(
         estimator=estimator,
         output_matrix=c_mat,
     )
+    response, overflow_at = finite_part(response)
     beta = response.states[:, fi]
     beta_rate = response.states[:, ri]
     moment = response.actuator_moment
@@ -1025,6 +1078,7 @@ def run_simulation(
         flap_index=fi,
         extra=dict(actuator.metrics(beta, beta_rate, model.section, scales)),
         forced_until=forced_until,
+        overflow_at=overflow_at,
     )
 
 

@@ -34,12 +34,17 @@ def report(error: AeroscaleError) -> None:
 
 
 class Terminated(BaseException):
-    """SIGTERM, raised in the main thread so that every ``finally`` and cleanup runs (staging
-    folders removed, the output lock released) exactly as for Ctrl-C."""
+    """SIGTERM or SIGINT, raised in the main thread so that every ``finally`` and cleanup
+    runs (staging folders removed, the output lock released). Not a KeyboardInterrupt:
+    typer would turn that into a silent exit status."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
 
 
 def _terminate(signum: int, frame: object) -> None:
-    raise Terminated()
+    raise Terminated(signum)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -53,19 +58,21 @@ def main(argv: Sequence[str] | None = None) -> None:
     import signal
     import threading
 
+    previous = {}
     if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGTERM, _terminate)
-    else:  # pragma: no cover - signals can only be handled in the main thread
-        previous = None
+        for signum in (signal.SIGTERM, signal.SIGINT):
+            previous[signum] = signal.signal(signum, _terminate)
     try:
         code = _main(argv)
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
     sys.exit(code)
 
 
 def _main(argv: Sequence[str] | None) -> int:
+    import signal
+
     _degrade_unencodable_output()
     import typer
     from typer._click.exceptions import ClickException
@@ -87,12 +94,14 @@ def _main(argv: Sequence[str] | None) -> int:
         code = EXIT_USAGE
     except Exit as exc:
         code = int(getattr(exc, "exit_code", EXIT_OK) or 0)
+
     except (Abort, KeyboardInterrupt):
         print("aeroscale: interrupted", file=sys.stderr)
         code = EXIT_INTERRUPTED
-    except Terminated:
-        print("aeroscale: terminated", file=sys.stderr)
-        code = EXIT_TERMINATED
+    except Terminated as exc:
+        interrupted = exc.signum == signal.SIGINT
+        print(f"aeroscale: {'interrupted' if interrupted else 'terminated'}", file=sys.stderr)
+        code = EXIT_INTERRUPTED if interrupted else EXIT_TERMINATED
     except AeroscaleError as exc:
         report(exc)
         code = exc.exit_code

@@ -1020,21 +1020,24 @@ def run_simulation(
         poles = closed_loop_eigenvalues(a_obs.T, c_mat.T, observer.design(a_obs, c_mat).T)
         estimator = observer.estimator(a_obs, b, c_mat, dt, x0)
 
-    response = simulate(
-        a,
-        b,
-        gain,
-        x0,
-        time_step=dt,
-        duration=settings.duration,
-        flap_index=fi,
-        rate_index=ri,
-        limits=actuator.limits(scales),
-        disturbance_input=b_g,
-        disturbance=signal,
-        estimator=estimator,
-        output_matrix=c_mat,
-    )
+    # A diverging loop may overflow: finite_part() then cuts the record where it left the
+    # finite range, so the floating-point warnings on the way there carry no information.
+    with np.errstate(over="ignore", invalid="ignore"):
+        response = simulate(
+            a,
+            b,
+            gain,
+            x0,
+            time_step=dt,
+            duration=settings.duration,
+            flap_index=fi,
+            rate_index=ri,
+            limits=actuator.limits(scales),
+            disturbance_input=b_g,
+            disturbance=signal,
+            estimator=estimator,
+            output_matrix=c_mat,
+        )
     response, overflow_at = finite_part(response)
     beta = response.states[:, fi]
     beta_rate = response.states[:, ri]

@@ -381,8 +381,23 @@ def aerodynamic_extras(system: Aeroelastic, ol: OpenLoop) -> dict[str, Any]:
     return extras
 
 
-def run(case: Case) -> Results:
-    """Everything the case declares: open-loop stability, then control and simulations."""
+#: ``progress(stage, done, total)``: told as each stage of a run finishes (the CLI shows it).
+Progress = Callable[[str, int, int], None]
+
+
+def _no_progress(stage: str, done: int, total: int) -> None:
+    return None
+
+
+def run(case: Case, progress: Progress | None = None) -> Results:
+    """Everything the case declares: open-loop stability, then control and simulations.
+
+    ``progress`` is called after each stage (open loop, closed-loop locus, each simulated
+    speed) with the number of stages done and their total; it does no numerics.
+    """
+    tell = progress or _no_progress
+    total = 2 + sum(len(sim.speed_ratios) for sim in case.simulations)
+    tell("open-loop stability", 0, total)
     system = aeroelastic_system(case)
     try:
         ol = open_loop(case, system)
@@ -392,7 +407,9 @@ def run(case: Case) -> Results:
             "check the section parameters and the speed interval",
         ) from exc
     extras = aerodynamic_extras(system, ol)
-    rows, loci, simulations, notes = closed_loop(case, system, ol)
+    tell("closed loop", 1, total)
+    rows, loci, simulations, notes = closed_loop(case, system, ol, tell, total)
+    tell("done", total, total)
     return Results(
         case_name=case.name,
         settings=case.settings,
@@ -407,7 +424,11 @@ def run(case: Case) -> Results:
 
 
 def closed_loop(
-    case: Case, system: Aeroelastic, ol: OpenLoop
+    case: Case,
+    system: Aeroelastic,
+    ol: OpenLoop,
+    progress: Progress | None = None,
+    total: int = 0,
 ) -> tuple[list[dict[str, Any]], list[st.RootLocus], list[Any], list[str]]:
     """Closed-loop stability, root locus and simulations of a case with a controller.
 
@@ -486,9 +507,11 @@ def closed_loop(
         )
 
     loci = [closed_loop_locus(model, b, gain_at, ol.locus.speeds)]
-    simulations = []
+    tell = progress or _no_progress
+    simulations: list[Any] = []
     for settings in case.simulations:
         for ratio in settings.speed_ratios:
+            tell(f"simulation '{settings.name}' at {ratio:g} V̄_F", 2 + len(simulations), total)
             speed = ratio * flutter_speed
             result = run_simulation(
                 model,

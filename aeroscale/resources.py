@@ -19,17 +19,22 @@ MAX_MEMORY_BYTES = 2 * 2**30
 #: Largest recording ``aeroscale run`` writes without --no-record.
 MAX_RECORDING_BYTES = 2 * 2**30
 
-#: Δt̄ used when a simulation gives no time_step (see aeroscale.model.simulation).
-DEFAULT_TIME_STEP = 0.04
 #: Float arrays of length n_states kept per sample (states, estimates, rates, aero moment
 #: work arrays), plus the per-sample scalars (time, moments, power, codes...).
 _STATE_ARRAYS = 4
 _SCALARS = 16
-#: Recording bytes per sample and state, measured: duration 2000 at Δt̄ = 0.04 with
-#: 18 states and 3 speeds wrote 97 MB (97e6 / (3 · 50 001 · 18) ≈ 36 B).
-RECORDING_BYTES_PER_SAMPLE_STATE = 36.0
-#: Seconds per time step of the saturating loop (measured, ≈ 25 µs alone on one core).
+# Calibration, measured on cases/presente2001/full_scale_control.toml (18 states, 9 simulated
+# speeds) with every duration 200 and 2000 (benchmarks/bench_limits.py):
+#: Recording bytes per sample and state: 96.8 MB for 9 × 50 001 samples × 18 states.
+RECORDING_BYTES_PER_SAMPLE_STATE = 12.0
+#: Seconds per time step of the saturating loop: (24.1 − 14.6) s / (9 × 45 000) ≈ 23 µs.
 SECONDS_PER_STEP = 25e-6
+#: Seconds per simulated speed besides its steps (gain, discretisation, metrics).
+SECONDS_PER_SIMULATION = 0.3
+#: Seconds per simulated speed with an observer in the loop (its design), extra.
+SECONDS_PER_OBSERVER = 1.8
+#: Seconds per speed of the closed-loop root locus (one LQR design each).
+SECONDS_PER_GAIN = 0.02
 #: Seconds per speed of the p-method sweep per state³ (eigenvalues ≈ 10 n³ flops at ~1 GFLOP/s).
 SECONDS_PER_STATE_CUBED = 1e-8
 
@@ -55,6 +60,8 @@ def model_states(dof: int, providers: dict[str, Any]) -> int:
 def simulation_estimate(settings: Any, states: int) -> SimulationEstimate:
     """Upper-bound Δt̄ is the given time_step or the default; the auto step may be smaller, so
     the count is a lower bound there and is checked again before the loop allocates."""
+    from aeroscale.model.simulation import DEFAULT_TIME_STEP
+
     dt = settings.time_step if settings.time_step is not None else DEFAULT_TIME_STEP
     samples = math.ceil(settings.duration / dt) + 1 if dt > 0 else math.inf
     return estimate_samples(samples, states, dt)
@@ -74,10 +81,15 @@ def case_seconds(case: Any) -> float:
     """Rough wall time of a run of ``case`` (for deciding whether to show progress)."""
     states = model_states(case.section.dof, {k: v.instance for k, v in case.providers.items()})
     sweep = case.stability.steps * states**3 * SECONDS_PER_STATE_CUBED
-    sims = sum(
-        simulation_estimate(sim, states).seconds * len(sim.speed_ratios) for sim in case.simulations
-    )
-    return float(sweep + sims)
+    gains = case.stability.steps * SECONDS_PER_GAIN if "controller" in case.providers else 0.0
+    observer = "observer" in case.providers
+    sims = 0.0
+    for sim in case.simulations:
+        each = simulation_estimate(sim, states).seconds + SECONDS_PER_SIMULATION
+        if sim.observer or (sim.observer is None and observer):
+            each += SECONDS_PER_OBSERVER
+        sims += each * len(sim.speed_ratios)
+    return float(sweep + gains + sims)
 
 
 def recording_bytes(case: Any) -> float:

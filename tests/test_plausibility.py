@@ -233,3 +233,80 @@ def test_summary_cells_never_run_together(value, width, spec, text):
     cell = _cell(value, width, spec)
     assert cell == text
     assert cell.startswith(" ")  # a separator even when the number is wider than its column
+
+
+# --- resources: estimated before anything runs; progress for long runs ---------------------
+
+
+def test_the_estimates_follow_the_case(incompressible_case):
+    from aeroscale.case.load import load_case
+    from aeroscale.resources import case_seconds, recording_bytes
+
+    control = load_case(CONTROL)
+    # Calibrated on this case (benchmarks/bench_limits.py): 14.6 s measured under load, 13.2
+    # estimated; the bound only has to tell a long run from a short one (SHOW_AFTER = 2 s).
+    assert 5.0 < case_seconds(control) < 40.0
+    assert case_seconds(incompressible_case) < 0.5
+    # 9 speeds × 5 001 samples × 18 states × 12 B = 9.7 MB (14.7 MB written: fixed content)
+    assert recording_bytes(control) == pytest.approx(9 * 5001 * 18 * 12.0)
+
+
+def test_a_recording_past_the_limit_is_refused_naming_the_option(capsys, tmp_path, monkeypatch):
+    import aeroscale.resources
+
+    monkeypatch.setattr(aeroscale.resources, "MAX_RECORDING_BYTES", 1e6)
+    path = _case(tmp_path, CONTROL, "[[simulation]]", "[[simulation]]")
+    code, out, err = _cli(["run", str(path), "-o", str(tmp_path / "out")], capsys)
+    assert code == 2 and out == ""
+    assert err.splitlines()[0] == (
+        f"{path}: [simulation] duration: the recording would be about 0.00905 GiB (limit "
+        "0.000931323 GiB) (shorten duration or simulate fewer speed_ratios, or run with "
+        "--no-record)"
+    )
+    assert not (tmp_path / "out").exists()
+
+
+class _Terminal:
+    def __init__(self):
+        import io
+
+        self.buffer = io.StringIO()
+
+    def isatty(self):
+        return True
+
+    def write(self, text):
+        return self.buffer.write(text)
+
+    def flush(self):
+        pass
+
+
+@pytest.mark.parametrize(("json_only", "shown"), [(False, True), (True, False)])
+def test_a_long_run_shows_progress_unless_json(json_only, shown, monkeypatch):
+    from aeroscale.case.load import load_case
+    from aeroscale.cli import progress as progress_module
+
+    terminal = _Terminal()
+    monkeypatch.setattr(progress_module.sys, "stderr", terminal)
+    with progress_module.run_progress(load_case(CONTROL), enabled=not json_only) as progress:
+        assert (progress is not None) == shown
+        if progress is not None:
+            progress("simulation 'case-I' at 1 V̄_F", 3, 11)
+
+
+def test_a_short_run_shows_no_progress(monkeypatch, incompressible_case):
+    from aeroscale.cli import progress as progress_module
+
+    monkeypatch.setattr(progress_module.sys, "stderr", _Terminal())
+    with progress_module.run_progress(incompressible_case, enabled=True) as progress:
+        assert progress is None
+
+
+def test_the_engine_reports_every_stage(incompressible_case):
+    from aeroscale.engine import run
+
+    seen = []
+    run(incompressible_case, lambda stage, done, total: seen.append((stage, done, total)))
+    assert seen[0] == ("open-loop stability", 0, 2)
+    assert seen[-1] == ("done", 2, 2)

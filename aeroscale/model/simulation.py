@@ -54,6 +54,7 @@ from numpy.typing import NDArray
 from pydantic import Field, field_validator, model_validator
 
 from aeroscale.errors import AnalysisError
+from aeroscale.resources import MAX_SIMULATION_SAMPLES
 from aeroscale.settings import Settings, setting
 
 if TYPE_CHECKING:
@@ -1008,6 +1009,14 @@ def run_simulation(
         forced_until = dist.start + length / speed
 
     dt = settings.time_step or min(default_time_step(closed_loop), min_step)
+    samples = math.ceil(settings.duration / dt) + 1
+    if samples > MAX_SIMULATION_SAMPLES:  # the automatic step can be finer than the case said
+        raise AnalysisError(
+            f"simulation '{settings.name}' at V̄ = {speed:.4g} needs {samples:.3g} samples "
+            f"(Δt̄ = {dt:.3g} over duration {settings.duration:g}), beyond the limit of "
+            f"{MAX_SIMULATION_SAMPLES:.0e}",
+            "shorten [[simulation]] duration, or set a longer time_step",
+        )
 
     estimator = None
     c_mat = None

@@ -29,3 +29,14 @@ def incompressible_case():
     from aeroscale.case.load import load_case
 
     return load_case(CASES / "presente2001" / "incompressible.toml")
+
+
+def run_cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    """``aeroscale ARGV`` in process: (exit code, stdout, stderr)."""
+    from aeroscale.cli import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    out, err = capsys.readouterr()
+    code = exit_info.value.code
+    return (code if isinstance(code, int) else 1), out, err

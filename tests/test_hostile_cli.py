@@ -12,19 +12,14 @@ from pathlib import Path
 
 import pytest
 
-from aeroscale.cli import main
-from tests.conftest import ROOT
+from tests.conftest import ROOT, run_cli
 
 GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
 CONTROL = ROOT / "cases" / "presente2001" / "full_scale_control.toml"
 PITCH_RATE = 'disturbance = { kind = "pitch-rate", value = "10 deg/s" }'
 
 
-def _cli(argv, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(argv)
-    out, err = capsys.readouterr()
-    return exit_info.value.code, out, err
+_cli = run_cli
 
 
 def _case(tmp_path, base, old, new):

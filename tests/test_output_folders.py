@@ -17,20 +17,13 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
-
-from aeroscale.cli import main
 from aeroscale.folder import MANIFEST, read_manifest
-from tests.conftest import ROOT
+from tests.conftest import ROOT, run_cli
 
 GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
 
 
-def _cli(argv, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(argv)
-    out, err = capsys.readouterr()
-    return exit_info.value.code, out, err
+_cli = run_cli
 
 
 def _run(output, capsys, *extra):
@@ -108,6 +101,10 @@ def test_stale_partials_of_dead_processes_are_removed(capsys, tmp_path):
     assert alive.exists()
 
 
+def _run_args(output):
+    return ["run", str(GOOD), "-o", str(output), "--no-record"]
+
+
 def _child(stage, ready, output):
     return subprocess.Popen(
         [
@@ -116,11 +113,7 @@ def _child(stage, ready, output):
             "tests._slow_run",
             stage,
             str(ready),
-            "run",
-            str(GOOD),
-            "-o",
-            str(output),
-            "--no-record",
+            *_run_args(output),
         ],
         cwd=ROOT,
         stdout=subprocess.PIPE,
@@ -145,14 +138,7 @@ def test_a_second_concurrent_run_fails_at_once_naming_the_first(tmp_path):
         _wait_for(ready, first)
         started = time.monotonic()
         second = subprocess.run(
-            [
-                str(Path(sys.executable).with_name("aeroscale")),
-                "run",
-                str(GOOD),
-                "-o",
-                str(output),
-                "--no-record",
-            ],
+            [str(Path(sys.executable).with_name("aeroscale")), *_run_args(output)],
             cwd=ROOT,
             capture_output=True,
             text=True,

@@ -12,19 +12,14 @@ import re
 import pytest
 
 from aeroscale.case.plausibility import RULES
-from aeroscale.cli import main
 from aeroscale.output import _cell
-from tests.conftest import ROOT
+from tests.conftest import ROOT, run_cli
 
 GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
 CONTROL = ROOT / "cases" / "presente2001" / "full_scale_control.toml"
 
 
-def _cli(argv, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(argv)
-    out, err = capsys.readouterr()
-    return exit_info.value.code, out, err
+_cli = run_cli
 
 
 def _case(tmp_path, base, old, new, name="case.toml"):

@@ -34,10 +34,10 @@ def _patch(stage: str, ready: Path) -> None:
     if stage == "analysis":
         real_run = aeroscale.cli.run.run
 
-        def slow_run(case):
+        def slow_run(case, progress=None):
             ready.touch()
             time.sleep(60)
-            return real_run(case)
+            return real_run(case, progress)
 
         aeroscale.cli.run.run = slow_run  # type: ignore[assignment]
     else:

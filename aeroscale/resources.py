@@ -63,7 +63,8 @@ def simulation_estimate(settings: Any, states: int) -> SimulationEstimate:
     from aeroscale.model.simulation import DEFAULT_TIME_STEP
 
     dt = settings.time_step if settings.time_step is not None else DEFAULT_TIME_STEP
-    samples = math.ceil(settings.duration / dt) + 1 if dt > 0 else math.inf
+    steps = settings.duration / dt if dt > 0 else math.inf  # inf for duration = 1e308
+    samples = math.ceil(steps) + 1 if math.isfinite(steps) else math.inf
     return estimate_samples(samples, states, dt)
 
 

@@ -1,8 +1,10 @@
 """Bad input: every broken case file is reported compiler-style, exit 2, nothing run.
 
 Each file in ``tests/bad_cases/`` is the good case ``cases/presente2001/incompressible.toml``
-with ONE deliberate mistake. The table below holds the exact first line ``aeroscale`` prints
-for it on stderr, after ``FILE:`` (the path exactly as given on the command line).
+with ONE deliberate mistake — or, for mistakes in simulations and for the failures the fuzz
+test (``tests/test_fuzz.py``) found and shrank, ``full_scale_control.toml`` with one. The
+table below holds the exact first line ``aeroscale`` prints for it on stderr, after ``FILE:``
+(the path exactly as given on the command line).
 """
 
 from __future__ import annotations
@@ -38,6 +40,10 @@ EXPECTED_FIRST_LINE = {
     "controller_without_actuator.toml": (
         "46: [controller] kind: a [controller] needs an [actuator] (add an [actuator] "
         'table, e.g. kind = "flap")'
+    ),
+    "simulation_duration_overflow.toml": (
+        "68: [simulation] duration: inf samples per speed (duration 1e+308 / Δt̄ 0.04) exceed "
+        "the limit of 5e+05 (shorten duration, or raise time_step (default 0.04))"
     ),
     "speeds_infinite.toml": "42: [stability] speeds: expected a finite number, got inf (item 2)",
     "control_rate_zero.toml": '50: [actuator] max_rate: must be > 0 rad/s, got "0 deg/s"',

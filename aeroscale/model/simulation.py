@@ -1009,8 +1009,8 @@ def run_simulation(
         forced_until = dist.start + length / speed
 
     dt = settings.time_step or min(default_time_step(closed_loop), min_step)
-    samples = math.ceil(settings.duration / dt) + 1
-    if samples > MAX_SIMULATION_SAMPLES:  # the automatic step can be finer than the case said
+    samples = settings.duration / dt + 1.0
+    if not samples <= MAX_SIMULATION_SAMPLES:  # the automatic step can be finer than the case said
         raise AnalysisError(
             f"simulation '{settings.name}' at V̄ = {speed:.4g} needs {samples:.3g} samples "
             f"(Δt̄ = {dt:.3g} over duration {settings.duration:g}), beyond the limit of "

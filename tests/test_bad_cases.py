@@ -180,6 +180,12 @@ EXPECTED_FIRST_LINE = {
         '9: [section] semichord: missing required key (add semichord = "35 in": Semichord b.)'
     ),
     "semichord_bool.toml": '10: [section] semichord: expected a length, got true (e.g. "35 in")',
+    "semichord_overflow.toml": (
+        "10: [section] semichord: mass per span m = μπρb², speed at V̄_max, hinge-moment "
+        "scale m b² ω_α², power scale are not a finite positive number (b = 1e+308 m, ω_α = "
+        "110 rad/s, ρ = 1.225 kg/m³) (scale semichord, [section.pitch] frequency and [flow] "
+        "density to a real wing)"
+    ),
     "semichord_nan.toml": '10: [section] semichord: expected a length, got nan (e.g. "35 in")',
     "semichord_negative.toml": '10: [section] semichord: must be > 0 m, got "-35 in"',
     "semichord_no_units.toml": (

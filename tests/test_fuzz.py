@@ -1,11 +1,11 @@
 """Fuzz the CLI with mutated shipped cases (issue 10): nothing hostile gets past it unreported.
 
-Each example takes a shipped case, applies one to three mutations — delete a key or table,
-swap a value for another type, an extreme magnitude, a non-finite number, a wrong unit, an odd
-string, a duplicated table — and runs ``check`` and then ``run`` in process through
-:func:`aeroscale.cli.main`. The Theodorsen cases (and a fast Theodorsen variant of the control
-case: fewer speeds, shorter simulations, no observer) are run; the ``dlm`` cases are only
-checked, to keep each example cheap.
+Each example takes a shipped case, applies one to three mutations — scale a number (or the
+number of a quantity) by a factor, delete a key or table, swap a value for another type, an
+extreme magnitude, a non-finite number, a wrong unit, an odd string, a duplicated table — and
+runs ``check`` and then ``run`` in process through :func:`aeroscale.cli.main`. The Theodorsen
+cases (and a fast Theodorsen variant of the control case: fewer speeds, shorter simulations, no
+observer) are run; the ``dlm`` cases are only checked, to keep each example cheap.
 
 Asserted for every example: no exception escapes the CLI; the exit code is a documented one;
 every line of an exit 2 names the file and a line; nothing is written for a refused case (no
@@ -19,6 +19,7 @@ shrunk by hypothesis and stored as a fixture in ``tests/bad_cases/``.
 from __future__ import annotations
 
 import contextlib
+import copy
 import io
 import json
 import math
@@ -121,6 +122,35 @@ def _paths(node: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
     return out
 
 
+FACTORS = [0.001, 0.1, 0.5, 0.9, 1.1, 2.0, 10.0, 1000.0, -1.0]
+
+
+def _get(doc: Any, path: tuple[Any, ...]) -> Any:
+    node = doc
+    for part in path:
+        node = node[part]
+    return node
+
+
+def _scaled(value: Any, factor: float) -> Any:
+    """A number, or the number of a quantity string such as "35 in", times ``factor``."""
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, int):
+        return int(value * factor)
+    if isinstance(value, float):
+        return value * factor
+    if isinstance(value, str):
+        number, _, unit = value.partition(" ")
+        try:
+            return f"{float(number) * factor:g} {unit}".strip()
+        except ValueError:
+            return value
+    if isinstance(value, list):
+        return [_scaled(v, factor) for v in value]
+    return value
+
+
 def _set(doc: Any, path: tuple[Any, ...], value: Any, delete: bool = False) -> None:
     node = doc
     for part in path[:-1]:
@@ -143,13 +173,26 @@ def mutated_case(draw: st.DrawFn) -> tuple[str, str, bool]:
         path = draw(st.sampled_from(paths))
         operation = draw(
             st.sampled_from(
-                ["delete", "type", "extreme", "non-finite", "unit", "string", "duplicate"]
+                [
+                    "scale",
+                    "scale",
+                    "scale",
+                    "delete",
+                    "type",
+                    "extreme",
+                    "non-finite",
+                    "unit",
+                    "string",
+                    "duplicate",
+                ]
             )
         )
-        if operation == "delete":
+        if operation == "scale":  # legal more often: reaches the plausibility rules and runs
+            _set(doc, path, _scaled(_get(doc, path), draw(st.sampled_from(FACTORS))))
+        elif operation == "delete":
             _set(doc, path, None, delete=True)
-        elif operation == "type":
-            _set(doc, path, draw(st.sampled_from(OTHER_TYPES)))
+        elif operation == "type":  # a copy: a later mutation may go inside it
+            _set(doc, path, copy.deepcopy(draw(st.sampled_from(OTHER_TYPES))))
         elif operation == "extreme":
             _set(doc, path, draw(st.sampled_from(EXTREMES)))
         elif operation == "non-finite":

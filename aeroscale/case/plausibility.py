@@ -121,13 +121,21 @@ def _highest_structural_frequency(f: Facts) -> float:
     return _structural_frequencies(f)[-1]
 
 
+def _safe(value: Callable[[], float]) -> float:
+    """``value()``, or inf where Python's float arithmetic raises instead (``1e308 ** 2``)."""
+    try:
+        return value()
+    except (OverflowError, ZeroDivisionError):
+        return math.inf
+
+
 def _derived_finite(f: Facts) -> list[Finding]:
     s = f.scales
     derived = {
-        "mass per span m = μπρb²": s.mass_per_span,
-        "speed at V̄_max": s.speed(f.stability.speeds[1]),
-        "hinge-moment scale m b² ω_α²": s.moment_per_span,
-        "power scale": s.power_per_span,
+        "mass per span m = μπρb²": _safe(lambda: s.mass_per_span),
+        "speed at V̄_max": _safe(lambda: s.speed(f.stability.speeds[1])),
+        "hinge-moment scale m b² ω_α²": _safe(lambda: s.moment_per_span),
+        "power scale": _safe(lambda: s.power_per_span),
     }
     bad = [name for name, value in derived.items() if not (math.isfinite(value) and value > 0.0)]
     return _one(
@@ -490,7 +498,13 @@ def check(facts: Facts) -> tuple[list[tuple[Rule, Finding]], list[str]]:
     refusals: list[tuple[Rule, Finding]] = []
     notes: list[str] = []
     for rule in RULES:
-        for finding in rule.check(facts):
+        try:
+            findings = list(rule.check(facts))
+        except (OverflowError, ZeroDivisionError):
+            if refusals:  # a scale that overflows is refused already (finite-scales rule)
+                continue
+            raise
+        for finding in findings:
             if rule.action == "refuse":
                 refusals.append((rule, finding))
             else:

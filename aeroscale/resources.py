@@ -24,7 +24,10 @@ MAX_RECORDING_BYTES = 2 * 2**30
 _STATE_ARRAYS = 4
 _SCALARS = 16
 # Calibration, measured on cases/presente2001/full_scale_control.toml (18 states, 9 simulated
-# speeds) with every duration 200 and 2000 (benchmarks/bench_limits.py):
+# speeds) with every duration 200 and 2000 (benchmarks/bench_limits.py), on a machine loaded
+# by other work (load average ≈ 8 on 2 cores): the times overestimate an idle machine by up to
+# about 4× (docs/performance.md: 3.3–3.7 s idle for what is estimated at 13 s), which errs
+# towards showing progress. Sizes do not depend on the load.
 #: Recording bytes per sample and state: 96.8 MB for 9 × 50 001 samples × 18 states.
 RECORDING_BYTES_PER_SAMPLE_STATE = 12.0
 #: Seconds per time step of the saturating loop: (24.1 − 14.6) s / (9 × 45 000) ≈ 23 µs.

@@ -85,7 +85,14 @@ def test_a_simulation_that_overflows_is_cut_and_reported(capsys, tmp_path):
     # speed_ratios = [100] overflowed the response to inf and failed with an IndexError.
     path = _case(tmp_path, CONTROL, "speed_ratios = [1.0, 1.025, 1.05]", "speed_ratios = [100]")
     text = path.read_text()
-    path.write_text(text[: text.index("[[simulation]]", text.index("[[simulation]]") + 1)])
+    text = text[: text.index("[[simulation]]", text.index("[[simulation]]") + 1)]
+    # Theodorsen instead of dlm, 20 speeds: the same plant class, a tenth of the time.
+    text = (
+        text.replace('kind = "dlm"', 'kind = "theodorsen"')
+        .replace('method = "p"', 'method = "p"\nsteps = 20')
+        .replace("duration = 200.0", "duration = 20.0")
+    )
+    path.write_text(text)
     code, out, err = _cli(
         ["run", str(path), "--json", "-o", str(tmp_path / "o"), "--no-record"], capsys
     )

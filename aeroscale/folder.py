@@ -36,6 +36,12 @@ LOCK_SUFFIX = ".aeroscale-lock"
 PARTIAL_SUFFIX = ".partial"
 
 
+def real_folder(folder: Path) -> Path:
+    """The folder itself when ``folder`` is a symbolic link to one: the staging folder and the
+    lock go beside the real folder, so the final renames stay within one file system."""
+    return folder.resolve() if folder.is_symlink() else folder
+
+
 def lock_path(folder: Path) -> Path:
     return folder.with_name(f".{folder.name}{LOCK_SUFFIX}")
 
@@ -79,6 +85,8 @@ def check_output_folder(folder: Path) -> None:
     for parent in folder.parents:
         if parent.exists() and not parent.is_dir():
             raise UsageError(f"{parent}: is a file, so {folder} cannot be created")
+    if folder.is_symlink() and not folder.exists():
+        raise UsageError(f"{folder}: is a symbolic link to nothing; choose another -o")
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"{folder}: exists and is not a folder; choose another -o")
     if folder.is_dir() and read_manifest(folder) is None and _listing(folder):
@@ -106,8 +114,8 @@ def output_lock(folder: Path) -> Iterator[None]:
     """
     import fcntl
 
-    folder = Path(folder)
-    check_output_folder(folder)
+    check_output_folder(Path(folder))
+    folder = real_folder(Path(folder))
     created = _make_parents(folder.parent)
     path = lock_path(folder)
     while True:

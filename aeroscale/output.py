@@ -17,7 +17,7 @@ from typing import Any
 from aeroscale.case.model import Case
 from aeroscale.case.render import render_resolved
 from aeroscale.errors import PluginError, UsageError
-from aeroscale.folder import check_output_folder, install, staging_folder
+from aeroscale.folder import check_output_folder, install, real_folder, staging_folder
 from aeroscale.providers import RecorderProvider
 from aeroscale.results import Results
 
@@ -39,24 +39,25 @@ def write_outputs(
     PluginError
         If a recorder fails.
     """
-    folder = Path(folder)
-    check_output_folder(folder)
+    shown = Path(folder)  # the paths reported are the ones the user gave
+    check_output_folder(shown)
+    folder = real_folder(shown)
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
         staging = staging_folder(folder)
     except OSError as exc:
-        raise UsageError(f"{folder}: cannot create the output folder: {exc.strerror}") from exc
+        raise UsageError(f"{shown}: cannot create the output folder: {exc.strerror}") from exc
     written: dict[str, Path] = {}
     try:
         document = results.to_json()
         (staging / "results.json").write_text(
             json.dumps(document, indent=2) + "\n", encoding="utf-8"
         )
-        written["results"] = folder / "results.json"
+        written["results"] = shown / "results.json"
         (staging / "case.resolved.toml").write_text(render_resolved(case), encoding="utf-8")
-        written["case"] = folder / "case.resolved.toml"
+        written["case"] = shown / "case.resolved.toml"
         for recorder in recorders:
-            name = f"{folder.name}{recorder.suffix}"
+            name = f"{shown.name}{recorder.suffix}"
             try:
                 recorder.record(results, staging / name)
             except Exception as exc:  # a plugin's failure, reported as such (exit code 3)
@@ -64,12 +65,12 @@ def write_outputs(
                     f"recorder '{recorder.kind}' failed: {type(exc).__name__}: {exc}"
                     " (run with --no-record to skip the recording)"
                 ) from exc
-            written[recorder.kind] = folder / name
+            written[recorder.kind] = shown / name
         names = sorted(p.name for p in staging.iterdir())  # a recorder may add files
         install(staging, folder, names)
     except OSError as exc:
         shutil.rmtree(staging, ignore_errors=True)
-        raise UsageError(f"{folder}: cannot write the outputs: {exc.strerror}") from exc
+        raise UsageError(f"{shown}: cannot write the outputs: {exc.strerror}") from exc
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise

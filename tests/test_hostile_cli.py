@@ -81,6 +81,17 @@ def test_the_message_names_the_value_where_it_was_written(old, new, first, capsy
     assert "None" not in err
 
 
+def test_a_case_name_with_control_characters_is_refused(capsys, tmp_path):
+    # The name is printed to terminals: an escape sequence in it would be obeyed.
+    path = _case(tmp_path, GOOD, 'name = "presente2001-incompressible"', 'name = "a\\u001b[2Jb"')
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 2
+    assert err.splitlines()[0] == (
+        f"{path}:6: [case] name: must not contain control characters (newlines, tabs, "
+        "escapes) (put longer text in description)"
+    )
+
+
 def test_a_simulation_that_overflows_is_cut_and_reported(capsys, tmp_path):
     # speed_ratios = [100] overflowed the response to inf and failed with an IndexError.
     path = _case(tmp_path, CONTROL, "speed_ratios = [1.0, 1.025, 1.05]", "speed_ratios = [100]")

@@ -177,3 +177,25 @@ def test_sigint_exits_130_keeping_nothing_half_written(tmp_path):
     assert child.returncode == 130, err
     assert err.strip().splitlines()[-1] == "aeroscale: interrupted"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ready"]
+
+
+def test_a_symbolic_link_to_nothing_is_refused_before_the_analysis(capsys, tmp_path):
+    link = tmp_path / "out"
+    link.symlink_to(tmp_path / "nowhere")
+    code, _, err = _run(link, capsys)
+    assert code == 4
+    assert err.strip() == f"aeroscale: {link}: is a symbolic link to nothing; choose another -o"
+    assert link.is_symlink() and not (tmp_path / "nowhere").exists()
+
+
+def test_a_symbolic_link_to_a_folder_is_written_through(capsys, tmp_path):
+    target = tmp_path / "real"
+    target.mkdir()
+    link = tmp_path / "out"
+    link.symlink_to(target)
+    for _ in range(2):
+        code, _, err = _run(link, capsys)
+        assert code == 0, err
+    assert link.is_symlink()
+    assert read_manifest(target) == ["case.resolved.toml", "results.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "real"]

@@ -29,6 +29,11 @@ class CaseInfo(Settings):
     def _name_not_empty(cls, name: str) -> str:
         if not name.strip():
             raise ValueError("must not be empty")
+        if not name.isprintable():  # it is printed to terminals: no escapes, no bells
+            raise ValueError(
+                "must not contain control characters (newlines, tabs, escapes); "
+                "hint: put longer text in description"
+            )
         return name
 
 

@@ -303,7 +303,8 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
                 "[section.pitch] frequency"
             )
     rfa = system.rfa(flutter_mach)
-    misfit = float(np.max(rfa.fit_error))
+    check = rfa_error_beyond_fit(system, flutter_mach, point)
+    misfit = float(np.max(rfa.fit_error if check is None else check[1]))
     if misfit > RFA_MISFIT_NOTE:
         notes.append(
             f"the RFA misfits Q(k) by up to {misfit:.0%} (relative, worst element): p-method "
@@ -324,7 +325,30 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
         flutter_mach,
         (low, high),
         tuple(notes),
+        check,
     )
+
+
+def rfa_error_beyond_fit(
+    system: Aeroelastic, mach: float, point: Any
+) -> tuple[float, FloatArray] | None:
+    """The RFA's per-element error over [0, k_F] when the flutter k_F lies beyond its fit grid.
+
+    The error on the fit grid alone says nothing about k > k_fit (a fit up to k = 1e-6 has an
+    error of 5e-7 there); measured like the fit's own (‖fit − exact‖₂ / ‖exact‖₂ per element)
+    on as many equally spaced k as the fit grid, from 0 to k_F.
+    """
+    rfa = system.rfa(mach)
+    k_fit = float(np.max(rfa.reduced_frequencies))
+    k_used = float(point.reduced_frequency) if point is not None else 0.0
+    if not k_used > k_fit * (1.0 + 1e-9):
+        return None
+    k = np.linspace(0.0, k_used, max(rfa.reduced_frequencies.size, 27))
+    exact = system.loads(mach)(k)
+    fitted = rfa.evaluate(1j * k)
+    norm = np.sqrt(np.sum(np.abs(exact) ** 2, axis=0))
+    scale = np.maximum(norm, 1e-12 * max(float(norm.max()), 1e-300))
+    return k_used, np.sqrt(np.sum(np.abs(fitted - exact) ** 2, axis=0)) / scale
 
 
 def _unstable_at_start(locus: st.RootLocus) -> bool:

@@ -129,6 +129,9 @@ class OpenLoop:
     locus_mach: float
     speeds: tuple[float, float]
     notes: tuple[str, ...] = ()
+    #: (k_max, per-element error) of the RFA measured over [0, k_max] covering the flutter
+    #: point's k when that lies beyond the fit grid; ``None`` when the fit grid covers it.
+    rfa_check: tuple[float, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -176,11 +179,7 @@ class Results:
                     ),
                     "searched_speeds": list(ol.speeds),
                     "notes": list(ol.notes),
-                    "rfa_fit_error": {
-                        "max": float(np.max(ol.rfa.fit_error)),
-                        "per_element": ol.rfa.fit_error.tolist(),
-                        "mach": ol.locus_mach,
-                    },
+                    "rfa_fit_error": _rfa_error(ol),
                 },
                 "closed_loop": self.closed_loop,
                 "simulations": [
@@ -195,6 +194,20 @@ class Results:
                 },
             }
         )
+
+
+def _rfa_error(ol: OpenLoop) -> dict[str, Any]:
+    """The RFA's error over the reduced frequencies the analysis used (``k_max``): its own
+    fit grid, extended to the flutter point's k when that lies beyond it."""
+    k_fit = float(np.max(ol.rfa.reduced_frequencies))
+    k_max, error = ol.rfa_check if ol.rfa_check is not None else (k_fit, ol.rfa.fit_error)
+    return {
+        "max": float(np.max(error)),
+        "per_element": np.asarray(error).tolist(),
+        "mach": ol.locus_mach,
+        "k_max": k_max,
+        "fit_k_max": k_fit,
+    }
 
 
 def _clean(value: Any) -> Any:

@@ -305,3 +305,32 @@ def test_the_engine_reports_every_stage(incompressible_case):
     run(incompressible_case, lambda stage, done, total: seen.append((stage, done, total)))
     assert seen[0] == ("open-loop stability", 0, 2)
     assert seen[-1] == ("done", 2, 2)
+
+
+def test_the_rfa_error_covers_the_flutter_frequency_beyond_the_fit_grid(capsys, tmp_path):
+    # A fit up to k = 0.2 with flutter at k ≈ 0.23: the reported error is measured up to the
+    # flutter k, not only on the fit's own grid (where it is smaller by construction).
+    path = _case(tmp_path, GOOD, "max_reduced_frequency = 1.3", "max_reduced_frequency = 0.2")
+    code, out, err = _cli(
+        ["run", str(path), "--json", "-o", str(tmp_path / "o"), "--no-record"], capsys
+    )
+    assert code == 0, err
+    doc = json.loads(out)
+    fit = doc["open_loop"]["rfa_fit_error"]
+    assert fit["fit_k_max"] == 0.2
+    assert fit["k_max"] == pytest.approx(doc["open_loop"]["flutter"]["reduced_frequency"])
+    from aeroscale.case.load import load_case
+    from aeroscale.engine import aeroelastic_system
+
+    system = aeroelastic_system(load_case(path))
+    on_its_grid = float(system.rfa(0.0).fit_error.max())
+    assert fit["max"] > on_its_grid  # extrapolation costs accuracy; the report shows it
+
+
+def test_the_rfa_error_is_the_fit_grids_when_it_covers_flutter(capsys, tmp_path):
+    code, out, err = _cli(
+        ["run", str(GOOD), "--json", "-o", str(tmp_path / "o"), "--no-record"], capsys
+    )
+    assert code == 0, err
+    fit = json.loads(out)["open_loop"]["rfa_fit_error"]
+    assert fit["k_max"] == fit["fit_k_max"] == 1.3

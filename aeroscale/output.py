@@ -126,8 +126,7 @@ def summary(results: Results, case: Case) -> str:
     used = "" if results.open_loop.method == "p" else " (the closed loop and simulations use it)"
     fit = ol["rfa_fit_error"]
     lines.append(
-        f"RFA fit error (max relative, per element, k ≤ {fit['k_max']:.3g}): "
-        f"{fit['max']:.2e}{used}"
+        f"RFA fit error (max relative, per element, k ≤ {fit['k_max']:.3g}): {fit['max']:.2e}{used}"
     )
     lines += [f"note: {note}" for note in doc["notes"]]
     if doc["closed_loop"]:

@@ -6,6 +6,7 @@ refusal is one located line (exit 2), or a note lets the run go ahead.
 
 from __future__ import annotations
 
+import io
 import json
 import re
 
@@ -277,24 +278,41 @@ class _Terminal:
         pass
 
 
-@pytest.mark.parametrize(("json_only", "shown"), [(False, True), (True, False)])
-def test_a_long_run_shows_progress_unless_json(json_only, shown, monkeypatch):
+def test_a_long_run_shows_progress_at_once(monkeypatch):
     from aeroscale.case.load import load_case
     from aeroscale.cli import progress as progress_module
 
-    terminal = _Terminal()
-    monkeypatch.setattr(progress_module.sys, "stderr", terminal)
-    with progress_module.run_progress(load_case(CONTROL), enabled=not json_only) as progress:
-        assert (progress is not None) == shown
-        if progress is not None:
-            progress("simulation 'case-I' at 1 V̄_F", 3, 11)
+    monkeypatch.setattr(progress_module.sys, "stderr", _Terminal())
+    with progress_module.run_progress(load_case(CONTROL), enabled=True) as progress:
+        assert progress.__self__.bar is not None  # estimated at 13 s: shown at once
+        progress("simulation 'case-I' at 1 V̄_F", 3, 11)
 
 
-def test_a_short_run_shows_no_progress(monkeypatch, incompressible_case):
+def test_a_run_that_turns_out_long_shows_progress_after_a_while(monkeypatch, incompressible_case):
+    import time
+
     from aeroscale.cli import progress as progress_module
 
     monkeypatch.setattr(progress_module.sys, "stderr", _Terminal())
+    monkeypatch.setattr(progress_module, "SHOW_AFTER", 0.05)
     with progress_module.run_progress(incompressible_case, enabled=True) as progress:
+        assert progress.__self__.bar is None  # estimated short: nothing drawn yet
+        deadline = time.monotonic() + 30
+        while progress.__self__.bar is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert progress.__self__.bar is not None  # the timer started it
+
+
+def test_no_progress_under_json_or_off_a_terminal(monkeypatch):
+    from aeroscale.case.load import load_case
+    from aeroscale.cli import progress as progress_module
+
+    case = load_case(CONTROL)
+    monkeypatch.setattr(progress_module.sys, "stderr", _Terminal())
+    with progress_module.run_progress(case, enabled=False) as progress:
+        assert progress is None
+    monkeypatch.setattr(progress_module.sys, "stderr", io.StringIO())
+    with progress_module.run_progress(case, enabled=True) as progress:
         assert progress is None
 
 

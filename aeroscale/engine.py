@@ -409,6 +409,14 @@ def aerodynamic_extras(system: Aeroelastic, ol: OpenLoop) -> dict[str, Any]:
 Progress = Callable[[str, int, int], None]
 
 
+def _overflowed(stage: str, exc: FloatingPointError) -> AnalysisError:
+    return AnalysisError(
+        f"{stage} left the floating-point range ({exc})",
+        "a setting is far outside its physical range; see the plausibility rules in "
+        "docs/case-files.md",
+    )
+
+
 def _no_progress(stage: str, done: int, total: int) -> None:
     return None
 
@@ -423,16 +431,26 @@ def run(case: Case, progress: Progress | None = None) -> Results:
     total = 2 + sum(len(sim.speed_ratios) for sim in case.simulations)
     tell("open-loop stability", 0, total)
     system = aeroelastic_system(case)
-    try:
-        ol = open_loop(case, system)
-    except np.linalg.LinAlgError as exc:
-        raise AnalysisError(
-            f"linear algebra failed during the stability analysis: {exc}",
-            "check the section parameters and the speed interval",
-        ) from exc
-    extras = aerodynamic_extras(system, ol)
-    tell("closed loop", 1, total)
-    rows, loci, simulations, notes = closed_loop(case, system, ol, tell, total)
+    # Floating-point overflow or an invalid operation is an error here, not a warning: no
+    # tested case meets one (the suite turns warnings into errors), so one met means a value
+    # far outside its physical range has reached the numerics; a result from it would be
+    # inf or NaN. (The time loop relaxes this locally: it cuts a diverging record itself.)
+    with np.errstate(over="raise", invalid="raise"):
+        try:
+            ol = open_loop(case, system)
+        except np.linalg.LinAlgError as exc:
+            raise AnalysisError(
+                f"linear algebra failed during the stability analysis: {exc}",
+                "check the section parameters and the speed interval",
+            ) from exc
+        except FloatingPointError as exc:
+            raise _overflowed("the stability analysis", exc) from exc
+        extras = aerodynamic_extras(system, ol)
+        tell("closed loop", 1, total)
+        try:
+            rows, loci, simulations, notes = closed_loop(case, system, ol, tell, total)
+        except FloatingPointError as exc:
+            raise _overflowed("the closed-loop analysis", exc) from exc
     tell("done", total, total)
     return Results(
         case_name=case.name,

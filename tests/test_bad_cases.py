@@ -119,6 +119,11 @@ EXPECTED_FIRST_LINE = {
     "lags_negative.toml": (
         "38: [approximation] lags: lags must be positive, got [0.025, -0.15, 0.6, 1.2]"
     ),
+    "lags_overflow.toml": (
+        "38: [approximation] lags: lag 1e+308 is outside [0.0013, 130] (10⁻³ to 100 times the "
+        "fit's k_max = 1.3) (lags of the order of the reduced frequencies fitted, e.g. "
+        "[0.025, 0.15, 0.6, 1.2])"
+    ),
     "lags_not_distinct.toml": "38: [approximation] lags: lags must be distinct, got 0.15 twice",
     "mach_supersonic.toml": (
         "31: [flow] mach: Mach number must satisfy 0 ≤ M < 1, got 1.2 (aeroscale's "

@@ -352,3 +352,19 @@ def test_the_rfa_error_is_the_fit_grids_when_it_covers_flutter(capsys, tmp_path)
     assert code == 0, err
     fit = json.loads(out)["open_loop"]["rfa_fit_error"]
     assert fit["k_max"] == fit["fit_k_max"] == 1.3
+
+
+def test_numerics_that_leave_the_float_range_are_an_analysis_error(capsys, tmp_path, monkeypatch):
+    # The class behind the lag of 1e308 (found by the fuzz test): with the rule that refuses
+    # it switched off, the overflow in the state space is an analysis error, not inf results.
+    import aeroscale.case.plausibility as plausibility
+
+    rules = tuple(r for r in plausibility.RULES if r.key != "approximation.lags")
+    monkeypatch.setattr(plausibility, "RULES", rules)
+    path = _case(tmp_path, GOOD, "lags = [0.025, 0.15, 0.6, 1.2]", "lags = [1e308, 0.15, 0.6, 1.2]")
+    code, out, err = _cli(["run", str(path), "-o", str(tmp_path / "o"), "--no-record"], capsys)
+    assert code == 1 and out == ""
+    assert err.startswith(
+        "aeroscale: analysis failed: the stability analysis left the floating-point range"
+    )
+    assert not (tmp_path / "o").exists()

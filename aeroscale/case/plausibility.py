@@ -350,6 +350,16 @@ RULES: tuple[Rule, ...] = (
         lambda f: _rfa_grid(f),
     ),
     Rule(
+        "approximation.lags",
+        "10⁻³ k_max ≤ γ ≤ 100 k_max",
+        "refuse",
+        "a lag term A ik/(ik + γ) is only identifiable on the fit grid [0, k_max] when γ is "
+        "of the order of those k: far above, it is ik/γ, a copy of the C₁ term; far below, "
+        "it is 1, a copy of C₀; either makes the fit ill-conditioned, and its state, which "
+        "decays at γV̄, makes the state space stiff or overflow.",
+        lambda f: _lag_range(f),
+    ),
+    Rule(
         "approximation, section",
         f"n_states ≤ {MAX_MODEL_STATES}",
         "refuse",
@@ -475,6 +485,24 @@ def _rfa_grid(f: Facts) -> list[Finding]:
         f"the fit's grid ends at k = {k_top:g}, but the slowest mode is at k ≥ {needed:.3g} "
         f"at every searched speed (ω_min/V̄_max = {needed:.3g})",
         f"fit up to at least k = {max(1.0, 2 * needed):.3g}",
+    )
+
+
+def _lag_range(f: Facts) -> list[Finding]:
+    approximation = f.providers.get("approximation")
+    lags = getattr(getattr(approximation, "settings", None), "lags", None)
+    if approximation is None or not isinstance(lags, list) or not lags:
+        return []
+    grid = approximation.reduced_frequencies()
+    k_top = float(max(grid)) if len(grid) else 0.0
+    outside = [g for g in lags if not 1e-3 * k_top <= g <= 100.0 * k_top]
+    return _one(
+        bool(outside),
+        ("approximation",),
+        ("lags",),
+        f"lag {outside[0] if outside else 0:g} is outside [{1e-3 * k_top:.3g}, "
+        f"{100 * k_top:.3g}] (10⁻³ to 100 times the fit's k_max = {k_top:g})",
+        "lags of the order of the reduced frequencies fitted, e.g. [0.025, 0.15, 0.6, 1.2]",
     )
 
 

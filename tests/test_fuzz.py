@@ -43,9 +43,20 @@ CHECK_ONLY = ["presente2001/full_scale.toml", "presente2001/pzt_control.toml"]
 DOCUMENTED_EXITS = {0, 1, 2, 3, 4}
 
 
+def _document(name: str) -> dict[str, Any]:
+    """A shipped case as data: its own TOML, or — for a case that extends another, which a
+    mutated copy in a temporary folder could not find — the resolved case it stands for."""
+    doc = tomllib.loads((CASES / name).read_text())
+    if "extends" not in doc:
+        return doc
+    from aeroscale.case.load import load_case
+
+    return json.loads(json.dumps(load_case(CASES / name).settings))
+
+
 def _fast_control() -> dict[str, Any]:
     """full_scale_control with Theodorsen aerodynamics, small enough to run in ~0.3 s."""
-    doc = tomllib.loads((CASES / "presente2001" / "full_scale_control.toml").read_text())
+    doc = _document("presente2001/full_scale_control.toml")
     doc["aerodynamics"] = {"kind": "theodorsen"}
     doc["stability"]["steps"] = 20
     doc.pop("observer", None)
@@ -58,9 +69,9 @@ def _fast_control() -> dict[str, Any]:
 
 
 def _bases() -> list[tuple[str, dict[str, Any], bool]]:
-    bases = [(name, tomllib.loads((CASES / name).read_text()), True) for name in RUN]
+    bases = [(name, _document(name), True) for name in RUN]
     bases.append(("fast_control", _fast_control(), True))
-    bases += [(name, tomllib.loads((CASES / name).read_text()), False) for name in CHECK_ONLY]
+    bases += [(name, _document(name), False) for name in CHECK_ONLY]
     return bases
 
 

@@ -145,6 +145,12 @@ REFUSED = [
         "max_deflection = 1e308",
         r"49: \[actuator\] max_deflection: β_max = 1e\+308 rad",
     ),
+    (
+        CONTROL,
+        "cost_ratio = 100.0",
+        "cost_ratio = 1e300",
+        r"57: \[controller\] cost_ratio: the weights span max Q̄ / \(λ min R̄\) = 1e-300",
+    ),
     # resource limits (class 3): refused before anything is allocated
     (
         CONTROL,

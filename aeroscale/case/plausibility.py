@@ -360,6 +360,16 @@ RULES: tuple[Rule, ...] = (
         lambda f: _lag_range(f),
     ),
     Rule(
+        "controller.state_weight, controller.control_weight, controller.cost_ratio",
+        "10⁻⁸ ≤ max Q̄ / (λ min R̄) ≤ 10⁸",
+        "refuse",
+        "the Riccati equation's Hamiltonian holds A beside Q̄ and B (λR̄)⁻¹Bᵀ; when their "
+        "ratio passes about 10⁸ its stable and unstable eigenvalues can no longer be told "
+        "apart in double precision (16 digits, and the solution needs the square root of the "
+        "spread), and no gain is found; the paper's design has 1/λ = 0.01.",
+        lambda f: _weight_spread(f),
+    ),
+    Rule(
         "approximation, section",
         f"n_states ≤ {MAX_MODEL_STATES}",
         "refuse",
@@ -503,6 +513,28 @@ def _lag_range(f: Facts) -> list[Finding]:
         f"lag {outside[0] if outside else 0:g} is outside [{1e-3 * k_top:.3g}, "
         f"{100 * k_top:.3g}] (10⁻³ to 100 times the fit's k_max = {k_top:g})",
         "lags of the order of the reduced frequencies fitted, e.g. [0.025, 0.15, 0.6, 1.2]",
+    )
+
+
+def _weight_spread(f: Facts) -> list[Finding]:
+    settings = getattr(f.providers.get("controller"), "settings", None)
+    q, r = getattr(settings, "state_weight", None), getattr(settings, "control_weight", None)
+    ratio = getattr(settings, "cost_ratio", None)
+    if q is None or r is None or not isinstance(ratio, int | float):
+        return []
+    q_max = max(q) if isinstance(q, list) else q
+    r_min = min(r) if isinstance(r, list) else r
+    if not q_max or not r_min:  # no state weight at all: a minimum-energy design
+        return []
+    spread = _safe(lambda: q_max / (ratio * r_min))
+    return _one(
+        not 1e-8 <= spread <= 1e8,
+        ("controller",),
+        ("cost_ratio",),
+        f"the weights span max Q̄ / (λ min R̄) = {spread:.3g}, beyond what the Riccati "
+        "solution resolves (10⁻⁸ to 10⁸)",
+        "keep state_weight / (cost_ratio × control_weight) between 1e-8 and 1e8 "
+        "(the paper: 1 / (100 × 1))",
     )
 
 

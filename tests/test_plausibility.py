@@ -151,6 +151,12 @@ REFUSED = [
         "cost_ratio = 1e300",
         r"57: \[controller\] cost_ratio: the weights span max Q̄ / \(λ min R̄\) = 1e-300",
     ),
+    (
+        GOOD,
+        "speeds = [0.1, 5.0]",
+        "speeds = [1e-300, 1e300]",
+        r"42: \[stability\] speeds: V̄_max = 1e\+300 is beyond 10⁴",
+    ),
     # resource limits (class 3): refused before anything is allocated
     (
         CONTROL,

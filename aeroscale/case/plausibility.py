@@ -205,6 +205,21 @@ RULES: tuple[Rule, ...] = (
         _derived_finite,
     ),
     Rule(
+        "stability.speeds",
+        "V̄_max ≤ 10⁴",
+        "refuse",
+        "flutter and divergence speeds grow like √μ: with μ ≤ 10⁶ (its bound) they stay below "
+        "V̄ ≈ 10³; beyond 10⁴ the aerodynamic terms (∝ V̄²) swamp the structure by more "
+        "digits than a double holds.",
+        lambda f: _one(
+            f.stability.speeds[1] > 1e4,
+            ("stability",),
+            ("speeds",),
+            f"V̄_max = {f.stability.speeds[1]:g} is beyond 10⁴",
+            "search up to a few times the expected flutter speed, e.g. [0.1, 5.0]",
+        ),
+    ),
+    Rule(
         "section.semichord, section.pitch.frequency",
         "flight Mach V̄_min ω_α b / a < 1",
         "refuse",

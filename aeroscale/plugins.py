@@ -25,6 +25,7 @@ BUILTIN_PLUGINS = (
     "aeroscale_estimation.kalman",
     "aeroscale_rerun.recorder",
     "aeroscale_figures.figures",
+    "aeroscale_scaling.presets",
 )
 
 

@@ -36,6 +36,8 @@ PROVIDER_SECTIONS = (
 )
 #: Sections whose providers are not named by a case file (output sinks).
 OUTPUT_SECTIONS = ("recorder",)
+#: Sections whose providers are named inside another table (``[scaling] preset = ...``).
+AUXILIARY_SECTIONS = ("scaling-preset",)
 
 
 class Provider:
@@ -361,6 +363,22 @@ class ScalingProvider(Provider):
     section: ClassVar[str] = "scaling"
 
 
+class ScalingPresetProvider(Provider):
+    """A scaling preset, named by ``preset = "..."`` in ``[scaling]`` (docs/scaling.md).
+
+    It turns the factors the table gives into the rule that scales each quantity; the rules
+    themselves are the core's (``aeroscale.scaling.rules``).
+    """
+
+    section: ClassVar[str] = "scaling-preset"
+
+    def rule(self, request: Any) -> Any:
+        """Return a :class:`aeroscale.scaling.rules.Rule` for a
+        :class:`aeroscale.scaling.settings.ScalingRequest`; raise
+        :class:`aeroscale.scaling.rules.ScalingError` for factors it cannot honour."""
+        raise NotImplementedError
+
+
 class RecorderProvider(Provider):
     """An output sink that consumes finished results (e.g. a Rerun recording)."""
 
@@ -377,4 +395,4 @@ class RecorderProvider(Provider):
 
 
 def provider_sections() -> Sequence[str]:
-    return (*PROVIDER_SECTIONS, *OUTPUT_SECTIONS)
+    return (*PROVIDER_SECTIONS, *OUTPUT_SECTIONS, *AUXILIARY_SECTIONS)

@@ -18,6 +18,7 @@ SECTION_BASES: dict[str, type[Provider]] = {
     "controller": _providers.ControllerProvider,
     "observer": _providers.ObserverProvider,
     "scaling": _providers.ScalingProvider,
+    "scaling-preset": _providers.ScalingPresetProvider,
     "recorder": _providers.RecorderProvider,
 }
 

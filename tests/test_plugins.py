@@ -44,6 +44,7 @@ from aeroscale.providers import (
     ObserverProvider,
     Provider,
     RecorderProvider,
+    ScalingPresetProvider,
     ScalingProvider,
     provider_sections,
 )
@@ -65,6 +66,7 @@ SECTION_BASES: dict[str, type[Provider]] = {
     "controller": ControllerProvider,
     "observer": ObserverProvider,
     "scaling": ScalingProvider,
+    "scaling-preset": ScalingPresetProvider,
     "recorder": RecorderProvider,
 }
 

@@ -1,0 +1,204 @@
+"""Deriving a scaled model: every dimensional input multiplied by the factor of its rule.
+
+:func:`scaled_document` turns a full-scale case into the resolved settings of its model
+(numerics, no I/O); :func:`scaled_case_text` writes the readable case file of that model,
+which ``extends`` the full-scale file and lists each scaled value with its factor in a
+comment (the values themselves are derived again by ``[scaling]`` when the file is loaded).
+
+Damping: ζ is a Π group and is kept (``damping = "kept"``, the default). ``"eq26"`` applies
+the paper's Eq. (26), ζ_m/ζ_w = (ω_α)_w/(ω_α)_m, to reproduce its aeroelastically scaled
+model; it breaks the ζ group whenever the frequency changes
+(``docs/validation/presente2001-control.md`` §3.1).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from aeroscale.scaling.dimensions import TIME, dimension_of, document_settings, table_models
+from aeroscale.scaling.rules import Factors, Rule, SimilarityRule
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from aeroscale.case.model import Case
+    from aeroscale.registry import Registry
+
+DAMPING_CHOICES = ("kept", "eq26")
+DAMPING_KEY = "section.damping_ratio"
+
+
+@dataclass(frozen=True)
+class ScaledValue:
+    """One input the scaling changed: dotted key, path in the document, full-scale and model
+    value (declared unit), the factor and the unit (``""`` for a nondimensional one)."""
+
+    key: str
+    path: tuple[str | int, ...]
+    full: float
+    model: float
+    factor: float
+    unit: str
+
+
+@dataclass(frozen=True)
+class ScaledDocument:
+    """The model's resolved settings, and what changed."""
+
+    document: dict[str, Any]
+    values: tuple[ScaledValue, ...]
+    factors: Factors
+
+
+def scaled_document(
+    full: Case | dict[str, Any],
+    factors: Factors | Rule,
+    *,
+    damping: str = "kept",
+    registry: Registry | None = None,
+) -> ScaledDocument:
+    """The resolved settings of the model of ``full``.
+
+    Parameters
+    ----------
+    full : Case or dict
+        The full-scale case, or its settings document (validated here).
+    factors : Factors or Rule
+        Reference factors (every group kept) or a preset's rule.
+    damping : {"kept", "eq26"}
+        ζ kept (similarity) or scaled by Eq. (26).
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``damping``.
+    CaseError
+        If ``full`` is a document that does not validate.
+    """
+    if damping not in DAMPING_CHOICES:
+        raise ValueError(f"damping must be one of {', '.join(DAMPING_CHOICES)}, got {damping!r}")
+    case = full if not isinstance(full, dict) else resolve_document(full, registry)
+    rule: Rule = SimilarityRule(factors) if isinstance(factors, Factors) else factors
+    document = copy.deepcopy(case.settings)
+    values: list[ScaledValue] = []
+    for item in document_settings(case.settings, table_models(case)):
+        if item.unit is None or not _is_number(item.value):
+            continue
+        factor = rule.factor(item.key, dimension_of(item.unit))
+        if factor == 1.0:
+            continue
+        model = float(item.value) * factor
+        _set(document, item.path, model)
+        values.append(ScaledValue(item.key, item.path, float(item.value), model, factor, item.unit))
+    if damping == "eq26":
+        frequency_factor = rule.factor("section.pitch.frequency", TIME**-1)
+        zeta = float(case.settings["section"].get("damping_ratio", 0.0))
+        factor = 1.0 / frequency_factor
+        if factor != 1.0:
+            _set(document, ("section", "damping_ratio"), zeta * factor)
+            values.append(
+                ScaledValue(
+                    DAMPING_KEY, ("section", "damping_ratio"), zeta, zeta * factor, factor, ""
+                )
+            )
+    return ScaledDocument(document, tuple(values), rule.factors)
+
+
+def resolve_document(document: dict[str, Any], registry: Registry | None = None) -> Case:
+    """Validate a settings document (no file: problems are located by table and key)."""
+    from aeroscale.case.load import _resolve
+    from aeroscale.case.locate import LineLocator
+    from aeroscale.case.problems import ProblemCollector
+
+    if registry is None:
+        from aeroscale.plugins import default_registry
+
+        registry = default_registry()
+    collector = ProblemCollector("<scaled case>", LineLocator(""), document)
+    return _resolve(document, collector, registry, None)
+
+
+def scaled_case_text(
+    full_path: Path,
+    scaled: ScaledDocument,
+    scaling_table: dict[str, Any],
+    *,
+    output_path: Path,
+    name: str,
+    description: str = "",
+) -> str:
+    """The readable case file of a model: ``extends`` the full-scale file, a ``[scaling]``
+    table, and each scaled value with its factor in a comment.
+
+    Parameters
+    ----------
+    full_path : Path
+        The full-scale case file.
+    scaled : ScaledDocument
+        From :func:`scaled_document` (for the comments).
+    scaling_table : dict
+        The ``[scaling]`` keys (``kind``, ``preset``, ``length``, ...), written as given.
+    output_path : Path
+        Where the file will be written (``extends`` is relative to its folder).
+    name, description : str
+        The model's ``[case]``.
+    """
+    import json
+    import os
+
+    from aeroscale.case.render import _value
+
+    relative = os.path.relpath(full_path.resolve(), output_path.resolve().parent)
+    f = scaled.factors
+    lines = [
+        f"# Scaled model of {full_path.name}, written by `aeroscale scale`.",
+        f"# Reference factors (model/full): length n_b = {f.length:.6g}, velocity "
+        f"n_V = {f.velocity:.6g}, density n_ρ = {f.density:.6g}.",
+        "# [scaling] derives every dimensional input from the full-scale case each time this",
+        "# file is loaded; add your own changes below it (they are flagged by the ledger of",
+        "# `aeroscale similarity`). See docs/scaling.md.",
+        "schema = 1",
+        f"extends = {json.dumps(relative.replace(os.sep, '/'))}",
+        "",
+        "[case]",
+        f"name = {json.dumps(name, ensure_ascii=False)}",
+    ]
+    if description:
+        lines.append(f"description = {json.dumps(description, ensure_ascii=False)}")
+    lines += ["", "[scaling]"]
+    lines += [f"{key} = {_value(value)}" for key, value in scaling_table.items()]
+    lines += ["", "# Scaled values (declared units, SI), full scale -> model (x factor):"]
+    width = max((len(v.key) for v in scaled.values), default=0)
+    for v in scaled.values:
+        unit = f" {v.unit}" if v.unit else ""
+        lines.append(
+            f"#   {v.key.ljust(width)}  {v.full:.8g}{unit} -> {v.model:.8g}{unit}"
+            f"  (x {v.factor:.8g})"
+        )
+    if not scaled.values:
+        lines.append("#   (none: every factor is 1)")
+    return "\n".join(lines) + "\n"
+
+
+def _set(document: dict[str, Any], path: tuple[str | int, ...], value: float) -> None:
+    node: Any = document
+    for part in path[:-1]:
+        node = node[part]
+    node[path[-1]] = value
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+__all__ = [
+    "DAMPING_CHOICES",
+    "ScaledDocument",
+    "ScaledValue",
+    "resolve_document",
+    "scaled_case_text",
+    "scaled_document",
+]

@@ -1,0 +1,185 @@
+"""The ``[scaling]`` table: kind ``similarity`` (the core's rules), a preset and factors.
+
+``[scaling]`` belongs in a case that ``extends`` the full-scale case: when it is loaded, every
+dimensional input of the full-scale case is replaced by its scaled value (the rule of the
+preset, ``aeroscale.scaling.rules``), and then the case's own tables are applied on top, so
+that deliberate departures from similarity are explicit and the ledger flags them.
+
+Presets are providers of the section ``scaling-preset`` (``plugins/aeroscale_scaling``; a third
+party adds one the same way, ``docs/plugins.md``). They turn the requested factors into a
+:class:`~aeroscale.scaling.rules.Rule`; a factor the preset fixes and the table also gives
+with another value is an error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
+
+from pydantic import field_validator
+
+from aeroscale.providers import ScalingPresetProvider, ScalingProvider
+from aeroscale.scaling.rules import (
+    Factors,
+    Rule,
+    ScalingError,
+    SimilarityRule,
+    parse_factor,
+)
+from aeroscale.settings import Settings, setting
+
+if TYPE_CHECKING:
+    from aeroscale.model.section import Scales
+    from aeroscale.registry import Registry
+
+FACTOR_KEYS = ("length", "velocity", "density")
+PRESET_SECTION = "scaling-preset"
+
+
+class SimilaritySettings(Settings):
+    """Keys of ``[scaling] kind = "similarity"``."""
+
+    preset: str | None = setting(
+        None,
+        description='Scaling preset: "mach" (same gas, same Mach, n_V = 1), "geometric" (only '
+        'lengths change), "froude" (n_V = √n_b), "heavy-gas" (a named gas at the same Mach); '
+        "leave out to give the factors explicitly.",
+        examples=["mach"],
+    )
+    length: float | str | None = setting(
+        None,
+        description='Length factor n_b = model/full scale, a number or a ratio "model:full".',
+        examples=["1:6"],
+    )
+    velocity: float | str | None = setting(
+        None,
+        description="Velocity factor n_V = model/full scale (default 1, or the preset's).",
+        examples=["1:2"],
+    )
+    density: float | str | None = setting(
+        None,
+        description="Density factor n_ρ = model/full scale (default 1, or the preset's).",
+        examples=[0.5],
+    )
+    damping: Literal["kept", "eq26"] = setting(
+        "kept",
+        description='"kept": ζ is a Π group and stays; "eq26": ζ × (ω_α)_full/(ω_α)_model, '
+        "the paper's Eq. (26), which breaks similarity.",
+    )
+    gas: str | None = setting(
+        None,
+        description='The test gas of the "heavy-gas" preset (default "r134a").',
+        examples=["r134a"],
+    )
+
+    @field_validator("length", "velocity", "density", mode="before")
+    @classmethod
+    def _factor(cls, value: Any, info: Any) -> Any:
+        if value is None:
+            return None
+        try:
+            return parse_factor(value, info.field_name)
+        except ScalingError as exc:
+            raise ValueError(f"{exc}; hint: {exc.hint}") from None
+
+
+@dataclass(frozen=True)
+class ScalingRequest:
+    """What a preset is asked: the factors the table gives (``None``: not given), the gas,
+    and the full-scale case's reference quantities."""
+
+    length: float | None
+    velocity: float | None
+    density: float | None
+    gas: str | None
+    reference: Scales
+
+
+class SimilarityScaling(ScalingProvider):
+    """The core's similarity rules; the preset (if any) chooses the factors."""
+
+    kind: ClassVar[str] = "similarity"
+    summary: ClassVar[str] = "Scaled model by dimensional analysis (Π groups kept)"
+    Settings: ClassVar[type[Settings]] = SimilaritySettings
+
+    settings: SimilaritySettings
+
+
+def fixed(preset: ScalingPresetProvider, request: ScalingRequest, **values: float) -> None:
+    """Refuse a factor the request gives that the preset fixes to another value."""
+    for name, value in values.items():
+        given = getattr(request, name)
+        if given is not None and abs(given - value) > 1e-12 * max(abs(value), 1.0):
+            raise ScalingError(
+                f"preset '{preset.kind}' sets the {name} factor to {value:.6g}, "
+                f"which contradicts {name} = {given:.6g}",
+                key=name,
+                hint=f"remove {name}, or leave out the preset to give every factor yourself",
+            )
+
+
+def required_length(preset: ScalingPresetProvider | None, request: ScalingRequest) -> float:
+    if request.length is None:
+        what = f"preset '{preset.kind}'" if preset is not None else "explicit factors"
+        raise ScalingError(
+            f"{what} needs the length factor",
+            key="length",
+            hint='add length = "1:6" (model:full)',
+        )
+    return request.length
+
+
+def explicit_rule(request: ScalingRequest) -> Rule:
+    """No preset: the table's factors, velocity and density defaulting to 1."""
+    length = required_length(None, request)
+    return SimilarityRule(Factors(length, request.velocity or 1.0, request.density or 1.0))
+
+
+def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Registry) -> Rule:
+    """The rule a ``[scaling]`` table asks for, given the full-scale reference quantities.
+
+    Raises
+    ------
+    ScalingError
+        Unknown preset, missing length, or a factor that contradicts the preset
+        (``key`` names the table key).
+    PluginError
+        If the preset is claimed by two plugins, or fails in an unexpected way.
+    """
+    from aeroscale.errors import PluginError
+
+    request = ScalingRequest(
+        settings.length, settings.velocity, settings.density, settings.gas, reference
+    )
+    if settings.preset is None:
+        return explicit_rule(request)
+    try:
+        registration = registry.get(PRESET_SECTION, settings.preset)
+    except KeyError:
+        raise ScalingError(
+            f"unknown preset '{settings.preset}'",
+            key="preset",
+            hint=registry.unknown_kind_hint(PRESET_SECTION, settings.preset),
+        ) from None
+    preset = registration.provider()
+    try:
+        return preset.rule(request)  # type: ignore[attr-defined, no-any-return]
+    except ScalingError:
+        raise
+    except Exception as exc:
+        raise PluginError(
+            f"preset '{settings.preset}' of plugin '{registration.plugin}' failed: "
+            f"{type(exc).__name__}: {exc}"
+        ) from exc
+
+
+__all__ = [
+    "FACTOR_KEYS",
+    "ScalingRequest",
+    "SimilarityScaling",
+    "SimilaritySettings",
+    "explicit_rule",
+    "fixed",
+    "required_length",
+    "scaling_rule",
+]

@@ -1,0 +1,1 @@
+"""Built-in scaling: the similarity kind of [scaling] and its presets."""

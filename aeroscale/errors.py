@@ -41,6 +41,12 @@ class Problem:
         The key, e.g. ``"frequency"``.
     hint : str or None
         What would work instead.
+    via : tuple of str
+        When the offending value was inherited: the derived files that pulled ``file`` in,
+        nearest first (``extends``).
+    option : str or None
+        When a command-line option set the value (e.g. ``--set section.mass_ratio=-1``): the
+        option, which then stands in place of ``file:line``.
     """
 
     message: str
@@ -49,11 +55,19 @@ class Problem:
     section: str | None = None
     key: str | None = None
     hint: str | None = None
+    via: tuple[str, ...] = ()
+    option: str | None = None
 
     def format(self) -> str:
-        """Render as ``file:line: [section] key: message (hint)``."""
+        """Render as ``file:line: [section] key: message (hint)``.
+
+        An inherited value ends with ``(inherited via derived.toml)``; a value set on the
+        command line starts with the option instead of ``file:line``.
+        """
         where = ""
-        if self.file is not None:
+        if self.option is not None:
+            where = f"{self.option}: "
+        elif self.file is not None:
             where = f"{self.file}:{self.line}: " if self.line is not None else f"{self.file}: "
         place = ""
         if self.section is not None:
@@ -63,6 +77,8 @@ class Problem:
         text = f"{where}{place}{self.message}"
         if self.hint:
             text += f" ({self.hint})"
+        if self.via and self.option is None:
+            text += f" (inherited via {', '.join(self.via)})"
         return text
 
 
@@ -72,8 +88,17 @@ class CaseError(AeroscaleError):
     exit_code = EXIT_INVALID_CASE
 
     def __init__(self, problems: Sequence[Problem]):
+        # In file order: the named file's problems by line, then each base's, then the
+        # command line's (a stable sort keeps the order problems were found in otherwise).
         self.problems: tuple[Problem, ...] = tuple(
-            sorted(problems, key=lambda p: p.line if p.line is not None else 10**9)
+            sorted(
+                problems,
+                key=lambda p: (
+                    p.option is not None,
+                    len(p.via),  # in a chain, one file per depth
+                    p.line if p.line is not None else 10**9,
+                ),
+            )
         )
         super().__init__("\n".join(p.format() for p in self.problems))
 
@@ -102,6 +127,16 @@ class UsageError(AeroscaleError):
     """The command line itself is wrong."""
 
     exit_code = EXIT_USAGE
+
+
+def show(value: object) -> str:
+    """A value as it would be written in TOML, for messages."""
+    import json
+
+    if isinstance(value, str | bool | int | float):
+        return json.dumps(value)
+    text = repr(value)
+    return text if len(text) < 60 else text[:57] + "..."
 
 
 def did_you_mean(word: str, candidates: Iterable[str]) -> str | None:

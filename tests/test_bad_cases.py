@@ -77,7 +77,7 @@ EXPECTED_FIRST_LINE = {
         "29: [flow] give either atmosphere or density/speed_of_sound, not both (remove "
         "atmosphere to use your own values)"
     ),
-    "atmosphere_unknown.toml": "30: [flow] atmosphere: expected 'sea-level', got \"mars\"",
+    "atmosphere_unknown.toml": "30: [flow] atmosphere: expected 'sea-level' or 'isa', got \"mars\"",
     "case_array_of_tables.toml": (
         "5: case: expected a table, got an array of tables (write [case], not [[case]])"
     ),
@@ -146,7 +146,8 @@ EXPECTED_FIRST_LINE = {
         "33: [aerodynamics] kind: missing required key (add kind = one of: dlm, theodorsen)"
     ),
     "missing_mass_ratio.toml": (
-        "9: [section] mass_ratio: missing required key (add mass_ratio: μ = m/(π ρ b²).)"
+        "9: [section] give exactly one of mass_ratio and mass_per_span, got neither "
+        '(e.g. mass_ratio = 25.6, or mass_per_span = "120 kg/m")'
     ),
     "missing_pitch.toml": "9: [section] pitch: missing table (add a [section.pitch] table)",
     "missing_pitch_frequency.toml": (
@@ -229,11 +230,11 @@ EXPECTED_FIRST_LINE = {
         "34: [aerodynamics] kind: unknown kind \"theodorson\" (did you mean 'theodorsen'?)"
     ),
     "unknown_table.toml": (
-        "45: flutter: unknown table (known: schema, case, section, flow, stability, "
+        "45: flutter: unknown table (known: schema, extends, case, section, flow, stability, "
         "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)"
     ),
     "unknown_top_level_key.toml": (
-        "4: version: unknown key (known: schema, case, section, flow, stability, "
+        "4: version: unknown key (known: schema, extends, case, section, flow, stability, "
         "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)"
     ),
 }
@@ -345,8 +346,9 @@ def test_every_problem_is_reported_in_file_order_before_anything_runs(
         "(did you mean 'theodorsen'?)",
         "several.toml:38: [approximation] lags: lags must be distinct, got 0.15 twice",
         "several.toml:43: [stability] method: expected 'p' or 'pk', got \"q\"",
-        "several.toml:45: flutter: unknown table (known: schema, case, section, flow, stability, "
-        "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)",
+        "several.toml:45: flutter: unknown table (known: schema, extends, case, section, flow, "
+        "stability, aerodynamics, approximation, actuator, controller, observer, scaling, "
+        "simulation)",
         "aeroscale: 9 problems in the case; nothing was run",
     ]
     assert out == ""

@@ -6,16 +6,16 @@ one :class:`~aeroscale.errors.CaseError`.
 
 from __future__ import annotations
 
-import re
-import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, cast
 
-from aeroscale.case.locate import LineLocator
+from aeroscale.case.compose import Composition, Modifier, compose, compose_text
 from aeroscale.case.model import Case, ResolvedProvider
 from aeroscale.case.problems import ProblemCollector, show
 from aeroscale.case.schema import (
     ARRAY_TABLES,
+    ATMOSPHERES,
     CORE_TABLES,
     PROVIDER_TABLES,
     SCHEMA_VERSION,
@@ -24,18 +24,22 @@ from aeroscale.case.schema import (
     FlowSettings,
     SectionSettings,
     StabilitySettings,
+    schema_problem,
 )
-from aeroscale.errors import CaseError, PluginError, Problem, did_you_mean
+from aeroscale.errors import CaseError, PluginError, did_you_mean
 from aeroscale.model.section import FlapProperties, Scales, TypicalSection
 from aeroscale.providers import CaseContext, Provider
 from aeroscale.registry import Registry
 from aeroscale.settings import Settings
 
-_TOML_POSITION = re.compile(r"\(at line (\d+), column (\d+)\)")
 
-
-def load_case(path: str | Path, registry: Registry | None = None) -> Case:
-    """Read and validate a case file.
+def load_case(
+    path: str | Path,
+    registry: Registry | None = None,
+    *,
+    modifiers: Sequence[Modifier] = (),
+) -> Case:
+    """Read and validate a case file, with the chain of files it ``extends``.
 
     Parameters
     ----------
@@ -43,6 +47,9 @@ def load_case(path: str | Path, registry: Registry | None = None) -> Case:
         The case file.
     registry : Registry, optional
         Provider registry; the process-wide default when omitted.
+    modifiers : sequence of Modifier
+        Applied after the whole ``extends`` chain (the most derived layer), in order; a
+        problem they cause names the option (see :func:`aeroscale.case.compose.parse_modifier`).
 
     Returns
     -------
@@ -51,55 +58,39 @@ def load_case(path: str | Path, registry: Registry | None = None) -> Case:
     Raises
     ------
     CaseError
-        With every problem found, each located by file and line.
+        With every problem found, each located where its value was written.
     PluginError
         If a requested kind is claimed by two plugins.
     """
-    path = Path(path)
-    label = str(path)
-    try:
-        text = path.read_bytes().decode("utf-8-sig")  # a byte-order mark is not TOML
-    except FileNotFoundError:
-        raise CaseError([Problem("no such file", file=label, hint="check the path")]) from None
-    except UnicodeDecodeError as exc:
-        raise CaseError([Problem(f"not UTF-8 text ({exc.reason})", file=label, line=1)]) from None
-    except OSError as exc:
-        raise CaseError([Problem(f"cannot read: {exc.strerror}", file=label)]) from None
-    return load_case_text(text, label, path, registry)
+    return _validate(compose(path, modifiers), registry, Path(path))
 
 
 def load_case_text(
-    text: str, label: str = "<case>", path: Path | None = None, registry: Registry | None = None
+    text: str,
+    label: str = "<case>",
+    path: Path | None = None,
+    registry: Registry | None = None,
+    *,
+    modifiers: Sequence[Modifier] = (),
 ) -> Case:
-    """Validate case-file source text (see :func:`load_case`)."""
-    try:
-        document = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        message = str(exc)
-        match = _TOML_POSITION.search(message)
-        line = int(match.group(1)) if match else None
-        message = _TOML_POSITION.sub("", message).strip()
-        raise CaseError(
-            [
-                Problem(
-                    f"TOML syntax error: {message}",
-                    file=label,
-                    line=line,
-                    hint="see https://toml.io for the syntax",
-                )
-            ]
-        ) from None
+    """Validate case-file source text (see :func:`load_case`); ``extends`` is relative to
+    ``path``'s folder (the working folder without one)."""
+    return _validate(compose_text(text, label, path, modifiers), registry, path)
+
+
+def _validate(composition: Composition, registry: Registry | None, path: Path | None) -> Case:
     if registry is None:
         from aeroscale.plugins import default_registry
 
         registry = default_registry()
-    collector = ProblemCollector(label, LineLocator(text), document)
-    return _resolve(document, collector, registry, path)
+    collector = ProblemCollector.for_composition(composition)
+    return _resolve(composition, collector, registry, path)
 
 
 def _resolve(
-    document: dict[str, Any], c: ProblemCollector, registry: Registry, path: Path | None
+    composition: Composition, c: ProblemCollector, registry: Registry, path: Path | None
 ) -> Case:
+    document = composition.document
     known = (*TOP_LEVEL_KEYS, *CORE_TABLES, *PROVIDER_TABLES, *ARRAY_TABLES)
     for key in document:
         if key not in known:
@@ -110,16 +101,9 @@ def _resolve(
                 (key,),
                 did_you_mean(key, known) or "known: " + ", ".join(known),
             )
-    schema = document.get("schema")
-    if schema is None:
-        c.add("missing required key", (), ("schema",), f"add schema = {SCHEMA_VERSION} at the top")
-    elif schema != SCHEMA_VERSION or isinstance(schema, bool):
-        c.add(
-            f"unsupported schema version {show(schema)}",
-            (),
-            ("schema",),
-            f"this aeroscale reads schema = {SCHEMA_VERSION}",
-        )
+    schema = schema_problem(document.get("schema"))
+    if schema is not None:
+        c.add(schema[0], (), ("schema",), schema[1])
 
     core: dict[str, Settings | None] = {}
     for name, (model, required) in CORE_TABLES.items():
@@ -145,7 +129,10 @@ def _resolve(
     section: TypicalSection | None = None
     scales: Scales | None = None
     if section_settings is not None:
-        section = _typical_section(section_settings)
+        # an invalid [flow] is reported on its own; the section is still checked, at sea level
+        density, sound = flow.resolved() if flow is not None else ATMOSPHERES["sea-level"]
+        mass_ratio = section_settings.mass_ratio_at(density)
+        section = _typical_section(section_settings, mass_ratio)
         conflict = section.mass_matrix_conflict()
         if conflict:
             conflict_key = ("radius_of_gyration_sq",)
@@ -161,13 +148,12 @@ def _resolve(
                 "check the static moments and radii of gyration",
             )
         if flow is not None:
-            density, sound = flow.resolved()
             scales = Scales(
                 semichord=section_settings.semichord,
                 pitch_frequency=section_settings.pitch.frequency,
                 density=density,
                 speed_of_sound=sound,
-                mass_ratio=section_settings.mass_ratio,
+                mass_ratio=mass_ratio,
             )
     if section is not None and flow is not None and not c.problems:
         context = CaseContext(
@@ -217,6 +203,8 @@ def _resolve(
         providers=providers,
         simulations=tuple(simulations),
         settings=_resolved_settings(core, providers, simulations, flow),
+        origins=composition.origins,
+        chain=composition.chain,
     )
 
 
@@ -224,7 +212,7 @@ def _a(word: str) -> str:
     return "an" if word[0] in "aeiou" else "a"
 
 
-def _typical_section(s: SectionSettings) -> TypicalSection:
+def _typical_section(s: SectionSettings, mass_ratio: float) -> TypicalSection:
     flap = None
     if s.flap is not None:
         flap = FlapProperties(
@@ -234,7 +222,7 @@ def _typical_section(s: SectionSettings) -> TypicalSection:
             frequency_ratio=s.flap.frequency_ratio,
         )
     return TypicalSection(
-        mass_ratio=s.mass_ratio,
+        mass_ratio=mass_ratio,
         elastic_axis=s.elastic_axis,
         static_moment=s.pitch.static_moment,
         radius_of_gyration_sq=s.pitch.radius_of_gyration_sq,
@@ -369,6 +357,7 @@ def _resolved_settings(
     # The atmosphere is replaced by the values it stands for: a case may not give both, and
     # the resolved case must load again as it is.
     out["flow"].pop("atmosphere", None)
+    out["flow"].pop("altitude", None)
     out["flow"].update({"density": density, "speed_of_sound": sound})
     for name, resolved in providers.items():
         out[name] = {

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from aeroscale.case.compose import Origin
 from aeroscale.case.schema import FlowSettings, StabilitySettings
 from aeroscale.model.section import Scales, TypicalSection
 from aeroscale.providers import Provider
@@ -42,7 +43,14 @@ class Case:
     simulations : tuple
         Validated ``[[simulation]]`` entries.
     settings : dict
-        The resolved settings of every table, as plain data (for ``check`` and results).
+        The resolved settings of every table, as plain data (for ``check``, results and the
+        study's cache key): SI values, defaults filled, atmospheres replaced by the density and
+        speed of sound they stand for; ``extends`` and modifiers already applied.
+    origins : dict
+        Key path (e.g. ``("section", "pitch", "frequency")``) → :class:`Origin` of each value
+        written in the case files or by a modifier (defaults have none).
+    chain : tuple of str
+        The files of the ``extends`` chain, **the named file first, the root base last**.
     """
 
     path: Path | None
@@ -55,6 +63,8 @@ class Case:
     providers: dict[str, ResolvedProvider]
     simulations: tuple[Any, ...] = ()
     settings: dict[str, Any] = field(default_factory=dict)
+    origins: dict[tuple[str | int, ...], Origin] = field(default_factory=dict)
+    chain: tuple[str, ...] = ()
 
     def provider(self, section: str) -> Provider | None:
         resolved = self.providers.get(section)

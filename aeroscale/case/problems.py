@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import difflib
-import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from aeroscale.case.locate import LineLocator
+from aeroscale.case.compose import Composition, KeyPath, Origin, locate
 from aeroscale.case.schema import PROVIDER_TABLES, _annotation_types, nested_tables
-from aeroscale.errors import Problem, did_you_mean
+from aeroscale.errors import Problem, did_you_mean, show
 from aeroscale.settings import InvalidQuantity, Settings, field_unit
 from aeroscale.units import QuantityError, example
 
@@ -23,22 +22,30 @@ _BOUND_WORDS = {
 }
 
 
-def show(value: Any) -> str:
-    """A value as it would be written in TOML, for messages."""
-    if isinstance(value, str | bool | int | float):
-        return json.dumps(value)
-    text = repr(value)
-    return text if len(text) < 60 else text[:57] + "..."
-
-
 class ProblemCollector:
-    """Collects problems for one case file, locating each by its key path."""
+    """Collects problems for one (composed) case, locating each by its key path.
 
-    def __init__(self, file: str, locator: LineLocator, document: dict[str, Any]):
-        self.file = file
-        self.locator = locator
+    Each problem is placed at the :class:`~aeroscale.case.compose.Origin` of the value it is
+    about: the file and line that wrote it (with the derived files that pulled it in), or the
+    command-line option; a path with no origin of its own takes its nearest enclosing table's,
+    else ``fallback`` (the named file, line 1).
+    """
+
+    def __init__(
+        self,
+        document: dict[str, Any],
+        origins: Mapping[KeyPath, Origin],
+        fallback: Origin,
+    ):
         self.document = document
+        self.origins = origins
+        self.fallback = fallback
         self.problems: list[Problem] = []
+
+    @classmethod
+    def for_composition(cls, composition: Composition) -> ProblemCollector:
+        top = composition.chain[0] if composition.chain else "<case>"
+        return cls(composition.document, composition.origins, Origin(top, 1))
 
     def add(
         self,
@@ -47,18 +54,17 @@ class ProblemCollector:
         key: Sequence[str | int] = (),
         hint: str | None = None,
     ) -> None:
-        path = (*table, *key)
-        line = self.locator.line(path)
-        if line is None:
-            line = 1
+        origin = locate(self.origins, (*table, *key), self.fallback)
         self.problems.append(
             Problem(
                 message,
-                file=self.file,
-                line=line,
+                file=origin.file,
+                line=origin.line if origin.line is not None or origin.option else 1,
                 section=_table_name(table),
                 key=".".join(str(k) for k in key) or None,
                 hint=hint,
+                via=origin.via,
+                option=origin.option,
             )
         )
 

@@ -12,12 +12,18 @@ from typing import Any, Literal
 
 from pydantic import field_validator, model_validator
 
+from aeroscale.errors import show
 from aeroscale.settings import Settings, setting
 
 SCHEMA_VERSION = 1
 
 #: ISA sea level: density (kg/m³) and speed of sound (m/s).
 ATMOSPHERES: dict[str, tuple[float, float]] = {"sea-level": (1.225, 340.294)}
+
+#: Geometric altitudes (m) the ICAO standard atmosphere is defined for: geopotential
+#: −5 000 m to 80 000 m (ICAO Doc 7488/3, 1993), i.e. −5 004 m to 81 020 m geometric, the
+#: bounds of the ``ambiance`` implementation.
+ISA_ALTITUDE_RANGE = (-5004.0, 81020.0)
 
 
 class CaseInfo(Settings):
@@ -67,7 +73,19 @@ class FlapSettings(Settings):
 
 class SectionSettings(Settings):
     semichord: float = setting(unit="m", gt=0.0, description="Semichord b.")
-    mass_ratio: float = setting(gt=0.0, le=1e6, description="μ = m/(π ρ b²).")
+    mass_ratio: float | None = setting(
+        None,
+        gt=0.0,
+        le=1e6,
+        description="μ = m/(π ρ b²). Give exactly one of mass_ratio and mass_per_span.",
+    )
+    mass_per_span: float | None = setting(
+        None,
+        unit="kg/m",
+        gt=0.0,
+        description="m, mass per unit span (instead of mass_ratio): μ = m/(π ρ b²) then "
+        "follows from the flow's density, so a change of altitude keeps the wing.",
+    )
     elastic_axis: float = setting(
         gt=-1.0, lt=1.0, description="a: elastic axis, semichords aft of midchord."
     )
@@ -80,12 +98,37 @@ class SectionSettings(Settings):
         None, description="Trailing-edge flap; leave out for a pitch–plunge section."
     )
 
+    @model_validator(mode="after")
+    def _one_mass(self) -> SectionSettings:
+        if (self.mass_ratio is None) == (self.mass_per_span is None):
+            given = "both" if self.mass_ratio is not None else "neither"
+            raise ValueError(
+                f"give exactly one of mass_ratio and mass_per_span, got {given}; "
+                'hint: e.g. mass_ratio = 25.6, or mass_per_span = "120 kg/m"'
+            )
+        return self
+
+    def mass_ratio_at(self, density: float) -> float:
+        """μ at air density ρ: the given mass_ratio, or m/(π ρ b²) from mass_per_span."""
+        if self.mass_ratio is not None:
+            return self.mass_ratio
+        assert self.mass_per_span is not None
+        return self.mass_per_span / (math.pi * density * self.semichord**2)
+
 
 class FlowSettings(Settings):
-    atmosphere: Literal["sea-level"] | None = setting(
+    atmosphere: Literal["sea-level", "isa"] | None = setting(
         None,
-        description="Standard atmosphere; sets density and speed of sound. "
+        description='Standard atmosphere; sets density and speed of sound: "sea-level", or '
+        '"isa", the ICAO standard atmosphere at altitude. '
         "Default sea level when neither density nor speed_of_sound is given.",
+    )
+    altitude: float | None = setting(
+        None,
+        unit="m",
+        ge=ISA_ALTITUDE_RANGE[0],
+        le=ISA_ALTITUDE_RANGE[1],
+        description='Geometric altitude of atmosphere = "isa" (required with it).',
     )
     density: float | None = setting(
         None, unit="kg/m**3", gt=0.0, description="Air density ρ (instead of atmosphere)."
@@ -122,10 +165,19 @@ class FlowSettings(Settings):
                 "give either atmosphere or density/speed_of_sound, not both; "
                 "hint: remove atmosphere to use your own values"
             )
+        if self.atmosphere == "isa" and self.altitude is None:
+            raise ValueError('atmosphere = "isa" needs an altitude; hint: e.g. altitude = "3000 m"')
+        if self.altitude is not None and self.atmosphere != "isa":
+            raise ValueError(
+                'altitude needs atmosphere = "isa"; hint: add atmosphere = "isa" or remove altitude'
+            )
         return self
 
     def resolved(self) -> tuple[float, float]:
         """(density kg/m³, speed of sound m/s)."""
+        if self.atmosphere == "isa":
+            assert self.altitude is not None
+            return isa(self.altitude)
         if self.atmosphere is not None or (self.density is None and self.speed_of_sound is None):
             return ATMOSPHERES[self.atmosphere or "sea-level"]
         sea_density, sea_sound = ATMOSPHERES["sea-level"]
@@ -133,6 +185,18 @@ class FlowSettings(Settings):
             self.density if self.density is not None else sea_density,
             self.speed_of_sound if self.speed_of_sound is not None else sea_sound,
         )
+
+
+def isa(altitude: float) -> tuple[float, float]:
+    """(density kg/m³, speed of sound m/s) of the ICAO standard atmosphere at a geometric altitude.
+
+    Delegated to ``ambiance`` (ICAO 1993), imported here only: its import costs 0.39 s
+    (it imports scipy) and most cases never need it.
+    """
+    from ambiance import Atmosphere
+
+    atmosphere = Atmosphere(altitude)
+    return float(atmosphere.density[0]), float(atmosphere.speed_of_sound[0])
 
 
 class StabilitySettings(Settings):
@@ -182,7 +246,27 @@ PROVIDER_TABLES: dict[str, tuple[bool, str | None]] = {
 }
 
 ARRAY_TABLES = ("simulation",)
-TOP_LEVEL_KEYS = ("schema",)
+TOP_LEVEL_KEYS = ("schema", "extends")
+
+#: Keys that stand in for one another, per table: a case gives one group. When a derived file
+#: (or ``--set``) sets a key of one group, the keys of the other groups that it inherited are
+#: dropped (``aeroscale.case.compose``), so it can switch, e.g., from mass_ratio to mass_per_span.
+ALTERNATIVES: dict[tuple[str | int, ...], tuple[tuple[str, ...], ...]] = {
+    ("section",): (("mass_ratio",), ("mass_per_span",)),
+    ("flow",): (("atmosphere", "altitude"), ("density", "speed_of_sound")),
+}
+
+
+def schema_problem(schema: Any) -> tuple[str, str] | None:
+    """(message, hint) if ``schema`` is not this aeroscale's case-file schema version."""
+    if schema is None:
+        return "missing required key", f"add schema = {SCHEMA_VERSION} at the top"
+    if schema != SCHEMA_VERSION or isinstance(schema, bool):
+        return (
+            f"unsupported schema version {show(schema)}",
+            f"this aeroscale reads schema = {SCHEMA_VERSION}",
+        )
+    return None
 
 
 def nested_tables(model: type[Settings]) -> dict[str, type[Settings]]:

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, cast
 
-from aeroscale.case.compose import Composition, Modifier, compose, compose_text
+from aeroscale.case.compose import Composition, Modifier, Transform, compose, compose_text
 from aeroscale.case.model import Case, ResolvedProvider
 from aeroscale.case.problems import ProblemCollector, show
 from aeroscale.case.schema import (
@@ -62,7 +62,8 @@ def load_case(
     PluginError
         If a requested kind is claimed by two plugins.
     """
-    return _validate(compose(path, modifiers), registry, Path(path))
+    registry = _registry(registry)
+    return _validate(compose(path, modifiers, _transforms(registry)), registry, Path(path))
 
 
 def load_case_text(
@@ -75,14 +76,28 @@ def load_case_text(
 ) -> Case:
     """Validate case-file source text (see :func:`load_case`); ``extends`` is relative to
     ``path``'s folder (the working folder without one)."""
-    return _validate(compose_text(text, label, path, modifiers), registry, path)
+    registry = _registry(registry)
+    composition = compose_text(text, label, path, modifiers, _transforms(registry))
+    return _validate(composition, registry, path)
 
 
-def _validate(composition: Composition, registry: Registry | None, path: Path | None) -> Case:
+def _registry(registry: Registry | None) -> Registry:
     if registry is None:
         from aeroscale.plugins import default_registry
 
         registry = default_registry()
+    return registry
+
+
+def _transforms(registry: Registry) -> tuple[Transform, ...]:
+    """The steps run before each derived file's tables merge: ``[scaling]`` (its scaled
+    values come before the file's own, see :mod:`aeroscale.scaling.transform`)."""
+    from aeroscale.scaling.transform import scaling_transform
+
+    return (scaling_transform(registry),)
+
+
+def _validate(composition: Composition, registry: Registry, path: Path | None) -> Case:
     collector = ProblemCollector.for_composition(composition)
     return _resolve(composition, collector, registry, path)
 

@@ -82,7 +82,18 @@ def reference_markdown(registry: Registry) -> str:
                 "",
             ]
             lines += _table(provider.Settings)
+        if section == "scaling":
+            lines += _presets(registry)
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _presets(registry: Registry) -> list[str]:
+    """The ``preset = ...`` choices of ``[scaling]`` (providers of ``scaling-preset``)."""
+    presets = [r for r in registry.registrations() if r.provider.section == "scaling-preset"]
+    lines = ["Presets (`preset = ...`; see docs/scaling.md):", ""]
+    lines += ["| preset | plugin | what it does |", "|---|---|---|"]
+    lines += [f"| `{r.provider.kind}` | `{r.plugin}` | {r.provider.summary} |" for r in presets]
+    return [*lines, ""]
 
 
 if __name__ == "__main__":

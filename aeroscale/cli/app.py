@@ -70,6 +70,43 @@ def check(case: CaseArgument) -> None:
 
 
 @app.command()
+def scale(
+    full: CaseArgument,
+    output: Annotated[
+        Path, typer.Option("--output", "-o", help="The model's case file to write (.toml).")
+    ],
+    length: Annotated[
+        str | None, typer.Option("--length", help='Length factor model:full, e.g. "1:6".')
+    ] = None,
+    preset: Annotated[
+        str | None,
+        typer.Option("--preset", help="mach, geometric, froude, heavy-gas (or a plugin's)."),
+    ] = None,
+    velocity: Annotated[
+        str | None, typer.Option("--velocity", help="Velocity factor (no preset, or free).")
+    ] = None,
+    density: Annotated[
+        str | None, typer.Option("--density", help="Density factor (no preset, or free).")
+    ] = None,
+    gas: Annotated[
+        str | None, typer.Option("--gas", help="Test gas of --preset heavy-gas (r134a).")
+    ] = None,
+    damping: Annotated[
+        str,
+        typer.Option("--damping", help="kept (ζ is a Π group) or eq26 (the paper's Eq. 26)."),
+    ] = "kept",
+    name: Annotated[str | None, typer.Option("--name", help="[case] name of the model.")] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace MODEL.toml if it exists.")
+    ] = False,
+) -> None:
+    """Write the case file of a scaled model: it extends FULL and has a [scaling] table."""
+    from aeroscale.cli.scale import scale_command
+
+    scale_command(full, output, length, preset, velocity, density, gas, damping, name, force)
+
+
+@app.command()
 def plugins() -> None:
     """List every provider kind with its plugin and version, and plugins that failed."""
     from aeroscale.cli.plugins import plugins_command

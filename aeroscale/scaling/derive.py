@@ -109,26 +109,29 @@ def scaled_document(
 
 def resolve_document(document: dict[str, Any], registry: Registry | None = None) -> Case:
     """Validate a settings document (no file: problems are located by table and key)."""
+    from aeroscale.case.compose import Composition
     from aeroscale.case.load import _resolve
-    from aeroscale.case.locate import LineLocator
     from aeroscale.case.problems import ProblemCollector
 
     if registry is None:
         from aeroscale.plugins import default_registry
 
         registry = default_registry()
-    collector = ProblemCollector("<scaled case>", LineLocator(""), document)
-    return _resolve(document, collector, registry, None)
+    composition = Composition(document, {}, ("<scaled case>",))
+    return _resolve(composition, ProblemCollector.for_composition(composition), registry, None)
 
 
 def scaled_case_text(
     full_path: Path,
-    scaled: ScaledDocument,
-    scaling_table: dict[str, Any],
+    factors: Factors | Rule,
+    preset_name: str | None,
     *,
+    scaling_table: dict[str, Any],
     output_path: Path,
     name: str,
     description: str = "",
+    damping: str = "kept",
+    full: Case | None = None,
 ) -> str:
     """The readable case file of a model: ``extends`` the full-scale file, a ``[scaling]``
     table, and each scaled value with its factor in a comment.
@@ -137,24 +140,39 @@ def scaled_case_text(
     ----------
     full_path : Path
         The full-scale case file.
-    scaled : ScaledDocument
-        From :func:`scaled_document` (for the comments).
+    factors : Factors or Rule
+        What the ``[scaling]`` table resolves to (for the comments).
+    preset_name : str or None
+        The preset, for the header comment.
     scaling_table : dict
         The ``[scaling]`` keys (``kind``, ``preset``, ``length``, ...), written as given.
     output_path : Path
         Where the file will be written (``extends`` is relative to its folder).
     name, description : str
         The model's ``[case]``.
+    damping : str
+        As in :func:`scaled_document`.
+    full : Case, optional
+        The loaded full-scale case (loaded from ``full_path`` when omitted).
     """
+    if full is None:
+        from aeroscale.case.load import load_case
+
+        full = load_case(full_path)
+    scaled = scaled_document(full, factors, damping=damping)
     import json
     import os
 
     from aeroscale.case.render import _value
 
-    relative = os.path.relpath(full_path.resolve(), output_path.resolve().parent)
+    target, folder = full_path.resolve(), output_path.resolve().parent
+    # relative to the model's folder, unless the two share nothing but the root
+    shared = os.path.commonpath([target, folder])
+    relative = str(target) if shared == os.path.sep else os.path.relpath(target, folder)
     f = scaled.factors
     lines = [
-        f"# Scaled model of {full_path.name}, written by `aeroscale scale`.",
+        f"# Scaled model of {full_path.name} (preset: {preset_name or 'explicit factors'}), "
+        "written by `aeroscale scale`.",
         f"# Reference factors (model/full): length n_b = {f.length:.6g}, velocity "
         f"n_V = {f.velocity:.6g}, density n_ρ = {f.density:.6g}.",
         "# [scaling] derives every dimensional input from the full-scale case each time this",

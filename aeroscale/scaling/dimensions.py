@@ -32,6 +32,9 @@ from aeroscale.settings import field_unit
 if TYPE_CHECKING:
     from aeroscale.case.model import Case
 
+#: Tables that describe how a case was derived, not the physical problem.
+SKIPPED_TABLES = ("scaling", "case")
+
 #: pint's base dimensions carried by the matrix, in order.
 BASE_DIMENSIONS = ("[mass]", "[length]", "[time]", "[current]")
 _FIELDS = ("mass", "length", "time", "current")
@@ -178,6 +181,8 @@ def document_settings(
         by their ``kind``.
     """
     for table, data in document.items():
+        if table in SKIPPED_TABLES:
+            continue
         model = models.get(table)
         if model is None:
             continue
@@ -209,7 +214,9 @@ def _walk(
         unit = field_unit(model, name)
         if isinstance(value, list):
             for index, item in enumerate(value):
-                yield SettingValue(f"{key}.{name}[{index}]", (*path, name, index), item, unit, table)
+                yield SettingValue(
+                    f"{key}.{name}[{index}]", (*path, name, index), item, unit, table
+                )
             continue
         yield SettingValue(f"{key}.{name}", (*path, name), value, unit, table)
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from aeroscale.scaling.dimensions import case_quantities
+from aeroscale.scaling.dimensions import case_quantities, document_settings, table_models
 from aeroscale.scaling.groups import (
     DENSITY,
     MASS_PER_SPAN,
@@ -29,6 +29,7 @@ from aeroscale.scaling.groups import (
 from aeroscale.scaling.rules import Factors
 
 if TYPE_CHECKING:
+    from aeroscale.case.compose import Modifier
     from aeroscale.case.model import Case
 
 #: Relative tolerance of ``kept`` (see the module docstring).
@@ -88,12 +89,16 @@ def compare(full: Case, model: Case, rtol: float = RTOL) -> list[LedgerRow]:
         assert group is not None
         if not group.modelled:
             rows.append(
-                LedgerRow(name, group.expression, None, None, _predicted(name, factors), NOT_MODELLED)
+                LedgerRow(
+                    name, group.expression, None, None, _predicted(name, factors), NOT_MODELLED
+                )
             )
             continue
         fv = f.value if f is not None else None
         mv = m.value if m is not None else None
-        rows.append(LedgerRow(name, group.expression, fv, mv, _ratio(fv, mv), _status(fv, mv, rtol)))
+        rows.append(
+            LedgerRow(name, group.expression, fv, mv, _ratio(fv, mv), _status(fv, mv, rtol))
+        )
     return rows
 
 
@@ -133,7 +138,7 @@ def restorations(full: Case, model: Case, group: str) -> list[Restoration]:
     if not g.modelled:
         raise ValueError(f"'{group}' is not modelled: nothing in the case sets it")
     if group == "section.mass_ratio":
-        return [Restoration("section.mass_ratio", full.settings["section"]["mass_ratio"])]
+        return [Restoration("section.mass_ratio", full.scales.mass_ratio)]
     if not g.exponents or g.name != g.exponents[0][0] or g.name in (DENSITY, MASS_PER_SPAN):
         # a nondimensional setting: its value is the group
         assert g.value is not None
@@ -147,6 +152,20 @@ def restorations(full: Case, model: Case, group: str) -> list[Restoration]:
         values[group] = value
         return [Restoration(k, v) for k, v in values.items()]
     return [Restoration(group, value)]
+
+
+def restore(full: Case, model: Case, group: str) -> list[Modifier]:
+    """The modifiers of the model case that put one group back at its full-scale value
+    (:func:`restorations` as :class:`~aeroscale.case.compose.Modifier` s, for
+    ``load_case(model.path, modifiers=...)``; arrays of tables are addressed by index)."""
+    from aeroscale.case.compose import Modifier
+
+    paths = {item.key: item.path for item in document_settings(model.settings, table_models(model))}
+    out = []
+    for r in restorations(full, model, group):
+        path = paths.get(r.key, tuple(r.key.split(".")))
+        out.append(Modifier(".".join(map(str, path)), r.value, f"restore {group}"))
+    return out
 
 
 def _inputs(case: Case) -> dict[str, PiGroup]:
@@ -187,4 +206,5 @@ __all__ = [
     "infer_factors",
     "ledger",
     "restorations",
+    "restore",
 ]

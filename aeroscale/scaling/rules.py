@@ -75,10 +75,18 @@ class Factors:
         return self.mass * self.length / self.time**3
 
     def of(self, dimension: Dimension) -> float:
-        """The factor of a quantity of that dimension."""
+        """The factor of a quantity of that dimension.
+
+        Computed as n_ρ^(m+i) · n_b^(3m+l+t+i) · n_V^(3i−t) with the exponents added exactly,
+        so that a quantity whose factor is 1 (a density at n_ρ = 1, a speed at n_V = 1) keeps
+        its value bit for bit.
+        """
+        m, length, t, i = dimension.exponents
         factor = 1.0
-        for base, exponent in zip(
-            (self.mass, self.length, self.time, self.current), dimension.exponents, strict=True
+        for base, exponent in (
+            (self.density, m + i),
+            (self.length, 3 * m + length + t + i),
+            (self.velocity, 3 * i - t),
         ):
             if exponent:
                 factor *= base ** float(exponent)

@@ -149,7 +149,11 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
     from aeroscale.errors import PluginError
 
     request = ScalingRequest(
-        settings.length, settings.velocity, settings.density, settings.gas, reference
+        _factor(settings.length),
+        _factor(settings.velocity),
+        _factor(settings.density),
+        settings.gas,
+        reference,
     )
     if settings.preset is None:
         return explicit_rule(request)
@@ -163,7 +167,7 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
         ) from None
     preset = registration.provider()
     try:
-        return preset.rule(request)  # type: ignore[attr-defined, no-any-return]
+        return preset.rule(request)  # type: ignore[attr-defined]
     except ScalingError:
         raise
     except Exception as exc:
@@ -171,6 +175,11 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
             f"preset '{settings.preset}' of plugin '{registration.plugin}' failed: "
             f"{type(exc).__name__}: {exc}"
         ) from exc
+
+
+def _factor(value: float | str | None) -> float | None:
+    """A validated factor (the validator has turned text into a number)."""
+    return None if value is None else float(value)
 
 
 __all__ = [

@@ -43,7 +43,9 @@ class Gas:
 
     @property
     def speed_of_sound(self) -> float:
-        return math.sqrt(self.heat_capacity_ratio * GAS_CONSTANT * self.temperature / self.molar_mass)
+        return math.sqrt(
+            self.heat_capacity_ratio * GAS_CONSTANT * self.temperature / self.molar_mass
+        )
 
 
 #: Test gases (docs/scaling.md §3.4 gives where each number comes from).

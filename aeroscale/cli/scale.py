@@ -1,0 +1,107 @@
+"""``aeroscale scale``: write the case file of a scaled model of a full-scale case."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from aeroscale.errors import UsageError
+
+
+def scale_command(
+    full_path: Path,
+    output: Path,
+    length: str | None,
+    preset: str | None,
+    velocity: str | None,
+    density: str | None,
+    gas: str | None,
+    damping: str,
+    name: str | None,
+    force: bool,
+) -> None:
+    from aeroscale.case.load import load_case, load_case_text
+    from aeroscale.plugins import default_registry
+    from aeroscale.scaling.derive import DAMPING_CHOICES, scaled_case_text
+    from aeroscale.scaling.ledger import BROKEN, compare
+    from aeroscale.scaling.rules import ScalingError, parse_factor
+    from aeroscale.scaling.settings import SimilaritySettings, scaling_rule
+
+    if output.exists() and not force:
+        raise UsageError(
+            f"-o {output}: the file exists and is not replaced (add --force to replace it)"
+        )
+    if output.exists() and output.is_dir():
+        raise UsageError(f"-o {output}: is a folder; name the model's .toml file")
+    if not output.parent.is_dir():
+        raise UsageError(f"-o {output}: the folder {output.parent} does not exist")
+    if damping not in DAMPING_CHOICES:
+        raise UsageError(f"--damping {damping}: expected one of {', '.join(DAMPING_CHOICES)}")
+    options = {"length": length, "velocity": velocity, "density": density}
+    factors: dict[str, float | None] = {}
+    for key, text in options.items():
+        try:
+            factors[key] = None if text is None else parse_factor(text, key)
+        except ScalingError as exc:
+            raise UsageError(f"--{key} {text}: {exc} ({exc.hint})") from None
+    full = load_case(full_path)
+    registry = default_registry()
+    settings = SimilaritySettings.model_validate(
+        {"preset": preset, **factors, "damping": damping, "gas": gas}
+    )
+    try:
+        rule = scaling_rule(settings, full.scales, registry)
+    except ScalingError as exc:
+        option = f"--{exc.key}" if exc.key else "--preset"
+        raise UsageError(f"{option}: {exc} ({exc.hint})") from None
+    table: dict[str, object] = {"kind": "similarity"}
+    if preset is not None:
+        table["preset"] = preset
+    table.update({k: v for k, v in options.items() if v is not None})
+    if gas is not None:
+        table["gas"] = gas
+    if damping != "kept":
+        table["damping"] = damping
+    model_name = name or f"{full.name}-{preset or 'scaled'}-{_ratio_text(length)}"
+    text = scaled_case_text(
+        full_path,
+        rule,
+        preset,
+        scaling_table=table,
+        output_path=output,
+        name=model_name,
+        description=f"Scaled model of {full.name} ({preset or 'explicit factors'}, "
+        f"length {length}).",
+        damping=damping,
+        full=full,
+    )
+    # The file must load as written before it is written (nothing half-made is left behind).
+    model = load_case_text(text, str(output), output.resolve(), registry)
+    broken = [row.name for row in compare(full, model) if row.status == BROKEN]
+    _write_atomically(output, text)
+    print(f"written: {output}")
+    f = rule.factors
+    print(f"factors: length {f.length:.6g}, velocity {f.velocity:.6g}, density {f.density:.6g}")
+    if broken:
+        print(f"broken groups ({len(broken)}): " + ", ".join(broken))
+    else:
+        print("every Π group kept")
+
+
+def _ratio_text(length: str | None) -> str:
+    return (length or "1").replace(":", "to").replace(" ", "")
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is not what a case file needs
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,119 @@
+"""The ``[scaling]`` step of the case composition pipeline (``aeroscale.case.compose``).
+
+A case file that ``extends`` a full-scale case and has a ``[scaling]`` table is the model of
+that case: before the file's own tables are merged, the composition of its bases is validated,
+its rule is found (``aeroscale.scaling.settings.scaling_rule``) and every dimensional input
+is replaced by its scaled value (``aeroscale.scaling.derive.scaled_document``). The file's
+explicit values then override what was derived: a deliberate departure from similarity is
+written as an explicit value, and the ledger flags it.
+
+The flow is given by its (scaled) density and speed of sound once scaled, replacing an
+``atmosphere``/``altitude`` (an altitude is not a length of the model).
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import TYPE_CHECKING, Any
+
+from aeroscale.errors import CaseError, Problem
+
+if TYPE_CHECKING:
+    from aeroscale.case.compose import Composition, Layer, Transform
+    from aeroscale.registry import Registry
+
+SCALING = "scaling"
+
+
+def scaling_transform(registry: Registry) -> Transform:
+    """The pipeline step for ``[scaling]`` with the provider registry ``registry``."""
+
+    def transform(composition: Composition, layer: Layer) -> Composition:
+        table = layer.document.get(SCALING)
+        if table is None:
+            return composition
+        return apply_scaling(composition, layer, table, registry)
+
+    return transform
+
+
+def apply_scaling(
+    composition: Composition, layer: Layer, table: Any, registry: Registry
+) -> Composition:
+    """``composition`` (the bases of ``layer``) with every dimensional input scaled by the
+    rule of ``layer``'s ``[scaling]`` table."""
+    from aeroscale.case.compose import Composition, Origin, locate
+    from aeroscale.case.load import _resolve
+    from aeroscale.case.problems import ProblemCollector
+    from aeroscale.scaling.derive import scaled_document
+    from aeroscale.scaling.rules import ScalingError
+    from aeroscale.scaling.settings import SimilaritySettings, scaling_rule
+
+    fallback = Origin(layer.label, None, layer.via)
+    own = ProblemCollector(layer.document, layer.origins, fallback)
+    if not isinstance(table, dict):
+        own.add(f"expected a table, got {table!r}", (), (SCALING,), "write [scaling] as a table")
+        raise CaseError(own.problems)
+    data = dict(table)
+    kind = data.pop("kind", None)
+    if kind != "similarity":
+        own.add(
+            "missing required key" if kind is None else f"unknown kind {kind!r}",
+            (SCALING,),
+            ("kind",),
+            'the scaling kind is "similarity"; choose a preset with preset = "mach", ...',
+        )
+        raise CaseError(own.problems)
+    settings = own.validate(SimilaritySettings, data, (SCALING,))
+    if settings is None:
+        raise CaseError(own.problems)
+    assert isinstance(settings, SimilaritySettings)
+    base = {k: v for k, v in composition.document.items() if k != SCALING}
+    base.setdefault("schema", layer.document.get("schema"))
+    base_composition = Composition(base, composition.origins, composition.chain)
+    full = _resolve(
+        base_composition,
+        ProblemCollector.for_composition(base_composition),
+        registry,
+        None,
+    )
+    try:
+        rule = scaling_rule(settings, full.scales, registry)
+    except ScalingError as exc:
+        key = exc.key or "preset"
+        path = (SCALING, key) if key in table else (SCALING,)
+        origin = locate(layer.origins, path, fallback)
+        raise CaseError(
+            [
+                Problem(
+                    str(exc),
+                    file=origin.file,
+                    line=origin.line,
+                    section=SCALING,
+                    key=key,
+                    hint=exc.hint,
+                    via=origin.via,
+                )
+            ]
+        ) from None
+    scaled = scaled_document(full, rule, damping=settings.damping)
+    document = copy.deepcopy(composition.document)
+    origins = dict(composition.origins)
+    derived = locate(layer.origins, (SCALING,), fallback)
+    flow = document.setdefault("flow", {})
+    flow_scaled = any(v.path[:1] == ("flow",) for v in scaled.values)
+    if flow_scaled:
+        for key in ("atmosphere", "altitude"):
+            flow.pop(key, None)
+        flow["density"] = full.scales.density
+        flow["speed_of_sound"] = full.scales.speed_of_sound
+    for value in scaled.values:
+        node: Any = document
+        for part in value.path[:-1]:
+            node = node.setdefault(part, {}) if isinstance(node, dict) else node[part]
+        node[value.path[-1]] = value.model
+        origins[value.path] = derived
+    return Composition(document, origins, composition.chain)
+
+
+__all__ = ["apply_scaling", "scaling_transform"]

@@ -1,0 +1,503 @@
+"""Dimensional analysis and scaled cases (aeroscale.scaling, prong 1 of docs/scaling.md).
+
+Π groups against pint's ``pi_theorem``, the typical section's groups against the paper's list
+after Eq. (24), the dimension matrix of a third-party provider's settings, the factor rules,
+derived scaled cases of every preset, the ``aeroscale scale`` round trip and bad input.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+import pytest
+from aeroscale_actuators.flap import FlapActuator, FlapSettings
+
+from aeroscale.case.load import load_case, load_case_text
+from aeroscale.cli import main
+from aeroscale.errors import CaseError
+from aeroscale.plugins import build_registry
+from aeroscale.providers import Provider
+from aeroscale.scaling.derive import scaled_document
+from aeroscale.scaling.dimensions import (
+    Dimension,
+    DimensionError,
+    case_quantities,
+    dimension_of,
+)
+from aeroscale.scaling.groups import REPEATING_DENSITY, pi_groups
+from aeroscale.scaling.ledger import (
+    BROKEN,
+    KEPT,
+    NOT_MODELLED,
+    compare,
+    infer_factors,
+    ledger,
+    restore,
+)
+from aeroscale.scaling.rules import Factors, ScalingError, parse_factor
+from aeroscale.settings import Settings, setting
+from tests.conftest import CASES
+
+PAPER = CASES / "presente2001"
+FULL_CONTROL = PAPER / "full_scale_control.toml"
+PZT = PAPER / "pzt_control.toml"
+
+F = Fraction
+
+
+@pytest.fixture(scope="module")
+def full_control():
+    return load_case(FULL_CONTROL)
+
+
+@pytest.fixture(scope="module")
+def pzt_case():
+    return load_case(PZT)
+
+
+def _model(tmp_path: Path, base: Path, scaling: str, extra: str = "", name: str = "m") -> Path:
+    path = tmp_path / f"{name}.toml"
+    path.write_text(
+        f'schema = 1\nextends = "{base.as_posix()}"\n\n[case]\nname = "{name}"\n\n'
+        f"[scaling]\n{scaling}\n{extra}"
+    )
+    return path
+
+
+# --- dimensions ------------------------------------------------------------------------------
+
+
+def test_dimension_of_reads_pint_units() -> None:
+    assert dimension_of("N*m/m") == Dimension(F(1), F(1), F(-2))
+    assert dimension_of("rad/s") == Dimension(time=F(-1))
+    assert dimension_of("rad").dimensionless
+    assert dimension_of("kg/m") == Dimension(F(1), F(-1))
+    assert dimension_of("V") == Dimension(F(1), F(2), F(-3), F(-1))
+    assert dimension_of("m/V") == Dimension(F(-1), F(-1), F(3), F(1))
+    assert dimension_of("m**0.5") == Dimension(length=F(1, 2))
+    with pytest.raises(DimensionError, match="temperature"):
+        dimension_of("K")
+
+
+def test_case_quantities_cover_every_declared_unit(full_control, pzt_case) -> None:
+    keys = {q.key for q in case_quantities(full_control)}
+    assert {
+        "section.semichord",
+        "section.pitch.frequency",
+        "actuator.max_deflection",
+        "actuator.max_rate",
+        "actuator.max_hinge_moment",
+        "simulation.case-I.disturbance.value",
+        "simulation.case-II.disturbance.value",
+        "flow.density",
+        "flow.speed_of_sound",
+        "section.mass_per_span",
+    } <= keys
+    pzt = {q.key: q for q in case_quantities(pzt_case)}
+    assert pzt["actuator.max_voltage"].dimension.current == -1
+    assert pzt["actuator.d31"].dimension.current == 1
+    m = pzt["section.mass_per_span"].value
+    s = pzt_case.scales
+    assert m == pytest.approx(math.pi * s.density * s.semichord**2 * 25.6, rel=1e-15)
+
+
+# --- Π groups --------------------------------------------------------------------------------
+
+
+def _exponent_matrix(groups: list[dict[str, float]], names: list[str]) -> np.ndarray:
+    return np.array([[float(g.get(n, 0.0)) for n in names] for g in groups])
+
+
+@pytest.mark.parametrize("repeating", [None, REPEATING_DENSITY])
+@pytest.mark.parametrize("case_file", [FULL_CONTROL, PZT])
+def test_groups_span_the_same_space_as_pints_pi_theorem(case_file: Path, repeating) -> None:
+    """Every group of ours is a product of pint's and vice versa: the two exponent matrices
+    have the same rank as their stack (exact small integers/halves, so a float rank with the
+    default tolerance cannot mistake one)."""
+    import pint
+
+    case = load_case(case_file)
+    quantities = [q for q in case_quantities(case) if not q.dimension.dimensionless]
+    groups = [g for g in (pi_groups(case, repeating) if repeating else pi_groups(case))]
+    ours = [
+        {k: float(e) for k, e in g.exponents}
+        for g in groups
+        if g.role == "input" and len(g.exponents) > 1
+    ]
+    ureg = pint.UnitRegistry()
+    names = [q.key for q in quantities]
+    theirs = pint.pi_theorem({q.key: q.unit for q in quantities}, ureg)
+    a, b = _exponent_matrix(ours, names), _exponent_matrix(theirs, names)
+    expected = len(names) - np.linalg.matrix_rank(
+        np.array([[float(e) for e in q.dimension.exponents] for q in quantities]).T
+    )
+    assert np.linalg.matrix_rank(a) == expected == len(ours)
+    assert np.linalg.matrix_rank(b) == expected
+    assert np.linalg.matrix_rank(np.vstack([a, b])) == expected
+
+
+def test_typical_section_groups_are_the_papers_list(full_control) -> None:
+    """After Eq. (24): μ, ω_h/ω_α, ω_β/ω_α, r_α², r_β², c_β, a, x_α, x_β (the motion
+    amplitudes, phases, k and ω_α/ω are unknowns of the problem, not inputs), plus Mach
+    (a_∞/(b ω_α): M = V̄ ω_α b/a_∞) and ζ of Eq. (2), which Eq. (24) neglects."""
+    groups = {g.name: g for g in pi_groups(full_control)}
+    section = {n for n in groups if n.startswith(("section.", "flow."))}
+    assert section == {
+        "section.mass_ratio",
+        "section.plunge.frequency_ratio",
+        "section.flap.frequency_ratio",
+        "section.pitch.radius_of_gyration_sq",
+        "section.flap.radius_of_gyration_sq",
+        "section.flap.hinge",
+        "section.elastic_axis",
+        "section.pitch.static_moment",
+        "section.flap.static_moment",
+        "section.damping_ratio",
+        "flow.speed_of_sound",
+    }
+    assert groups["section.mass_ratio"].value == pytest.approx(25.6, rel=1e-14)
+    assert groups["section.mass_ratio"].expression == "m/(π ρ b²)"
+    # M at V̄ = 1: ω_α b/a = 110 · 0.889/340.294
+    assert 1 / groups["flow.speed_of_sound"].value == pytest.approx(110 * 0.889 / 340.294)
+
+
+def test_actuator_disturbance_and_output_groups(full_control) -> None:
+    """Eqs. (16)–(17): H̄ = H/(m b² ω_α²), P̄ = P/(m b² ω_α³); rates per ω_α."""
+    groups = {g.name: g for g in pi_groups(full_control)}
+    assert groups["actuator.max_deflection"].expression == "β_max"
+    assert groups["actuator.max_rate"].expression == "β̇_max/ω_α"
+    assert groups["actuator.max_rate"].value == pytest.approx(math.radians(90) / 110)
+    assert groups["actuator.max_hinge_moment"].expression == "H_max/(m b² ω_α²)"
+    assert groups["actuator.max_hinge_moment"].value == pytest.approx(
+        3244.088 / full_control.scales.moment_per_span, rel=1e-6
+    )
+    # case I: α̇(0)/ω_α = 0.00158666 (the paper's own number)
+    assert groups["simulation.case-I.disturbance.value"].value == pytest.approx(
+        0.00158666, abs=5e-9
+    )
+    assert groups["average_power"].expression == "P/(m b² ω_α³)"
+    assert groups["peak_hinge_moment"].expression == "H/(m b² ω_α²)"
+    assert groups["time"].role == "output"
+    not_modelled = {g.name for g in groups.values() if not g.modelled}
+    assert not_modelled == {"reynolds_number", "froude_number", "ratio_of_specific_heats"}
+    assert all(groups[n].role == "not-modelled" for n in not_modelled)
+
+
+def test_density_as_repeating_variable(full_control) -> None:
+    groups = {g.name: g for g in pi_groups(full_control, ("b", "ω_α", "ρ"))}
+    assert groups["section.mass_ratio"].value == pytest.approx(25.6, rel=1e-14)
+    assert groups["actuator.max_hinge_moment"].expression == "H_max/(ρ b⁴ ω_α²)"
+    with pytest.raises(ValueError, match="not a dimensional quantity"):
+        pi_groups(full_control, ("b", "ω_α", "section.elastic_axis"))
+    with pytest.raises(ValueError, match="not dimensionally independent"):
+        pi_groups(full_control, ("b", "flow.speed_of_sound", "ω_α"))
+
+
+# --- a third party's settings ----------------------------------------------------------------
+
+
+class _StrokeSettings(FlapSettings):
+    stroke: float = setting(0.01, description="Actuator stroke.", unit="m", gt=0.0)
+    stall_force: float = setting(50.0, description="Stall force per span.", unit="N/m", gt=0.0)
+
+
+class _StrokeActuator(FlapActuator):
+    kind: ClassVar[str] = "stroke-flap"
+    summary: ClassVar[str] = "test only"
+    Settings: ClassVar[type[Settings]] = _StrokeSettings
+
+
+class _HotSettings(FlapSettings):
+    coil_temperature: float = setting(300.0, description="Coil temperature.", unit="K")
+
+
+class _HotActuator(FlapActuator):
+    kind: ClassVar[str] = "hot-flap"
+    summary: ClassVar[str] = "test only"
+    Settings: ClassVar[type[Settings]] = _HotSettings
+
+
+def _third_party_registry(*providers: type[Provider]):
+    registry = build_registry(entry_points=False)
+    for provider in providers:
+        registry.register(provider, "test-plugin", "0.0")
+    return registry
+
+
+def _with_actuator(kind: str) -> str:
+    text = FULL_CONTROL.read_text()
+    return text.replace('kind = "flap"', f'kind = "{kind}"')
+
+
+def test_a_third_party_providers_settings_join_the_matrix() -> None:
+    registry = _third_party_registry(_StrokeActuator)
+    case = load_case_text(_with_actuator("stroke-flap"), "third.toml", registry=registry)
+    quantities = {q.key: q for q in case_quantities(case)}
+    assert quantities["actuator.stroke"].dimension == Dimension(length=F(1))
+    assert quantities["actuator.stall_force"].dimension == Dimension(F(1), F(0), F(-2))
+    groups = {g.name: g for g in pi_groups(case)}
+    assert groups["actuator.stroke"].expression == "actuator.stroke/b"
+    assert groups["actuator.stall_force"].expression == "actuator.stall_force/(m b ω_α²)"
+    scaled = scaled_document(case, Factors(0.5, 2.0, 1.5))
+    values = {v.key: v for v in scaled.values}
+    assert values["actuator.stroke"].factor == pytest.approx(0.5)
+    assert values["actuator.stall_force"].factor == pytest.approx(1.5 * 0.5 * 4.0)
+
+
+def test_a_unit_the_matrix_cannot_carry_names_the_plugin_and_key() -> None:
+    registry = _third_party_registry(_HotActuator)
+    case = load_case_text(_with_actuator("hot-flap"), "hot.toml", registry=registry)
+    with pytest.raises(CaseError) as info:
+        case_quantities(case)
+    text = str(info.value)
+    assert "[actuator] coil_temperature:" in text
+    assert "temperature" in text and "test-plugin" in text
+
+
+# --- rules -----------------------------------------------------------------------------------
+
+
+def test_factor_rules() -> None:
+    n = Factors(length=0.25, velocity=0.5, density=2.0)
+    assert n.of(dimension_of("rad/s")) == pytest.approx(0.5 / 0.25)  # Eq. 25 at n_V = 1
+    assert n.of(dimension_of("N*m/m")) == pytest.approx(2.0 * 0.25**2 * 0.5**2)  # Eq. 16
+    assert n.of(dimension_of("W/m")) == pytest.approx(2.0 * 0.25 * 0.5**3)  # Eq. 17
+    assert n.of(dimension_of("kg/m")) == pytest.approx(2.0 * 0.25**2)  # μ kept
+    assert n.of(dimension_of("Pa")) == pytest.approx(2.0 * 0.5**2)  # a dynamic pressure
+    assert n.of(dimension_of("s")) == pytest.approx(0.25 / 0.5)
+    assert n.of(dimension_of("m/V")) == pytest.approx(1.0)  # convention: same ceramic
+    assert n.of(dimension_of("V")) == pytest.approx(0.25)  # voltages with length
+    assert n.of(dimension_of("rad")) == 1.0
+    same = Factors(1 / 6, 1.0, 1.0)
+    assert same.of(dimension_of("kg/m**3")) == 1.0  # exactly: no round-off at factor 1
+    assert same.of(dimension_of("m/s")) == 1.0
+
+
+@pytest.mark.parametrize(
+    ("text", "value"), [("1:6", 1 / 6), ("0.25", 0.25), (0.5, 0.5), ("2:1", 2.0), (3, 3.0)]
+)
+def test_parse_factor(text, value) -> None:
+    assert parse_factor(text, "length") == pytest.approx(value, rel=1e-15)
+
+
+@pytest.mark.parametrize("text", ["0", "-1", "1:0", "0:6", "-1:6", "nan", "inf", "abc", "1:2:3"])
+def test_parse_factor_refuses(text) -> None:
+    with pytest.raises(ScalingError):
+        parse_factor(text, "length")
+    with pytest.raises(ScalingError):
+        Factors(float("nan") if text == "nan" else -1.0, 1.0, 1.0)
+
+
+# --- derived models --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "scaling",
+    [
+        'preset = "mach"\nlength = "1:6"',
+        'preset = "mach"\nlength = "1:4"\ndensity = 2.5',
+        'preset = "froude"\nlength = "1:5"',
+        'preset = "heavy-gas"\nlength = "1:3"',
+        'length = 0.3\nvelocity = "1:2"\ndensity = 0.8',
+    ],
+)
+@pytest.mark.parametrize("base", [FULL_CONTROL, PZT])
+def test_similarity_presets_keep_every_group(tmp_path, scaling, base) -> None:
+    full = load_case(base)
+    model = load_case(_model(tmp_path, base, f'kind = "similarity"\n{scaling}'))
+    rows = compare(full, model)
+    statuses = {r.name: r.status for r in rows}
+    assert {s for n, s in statuses.items() if n not in _NOT_MODELLED} == {KEPT}, [
+        r for r in rows if r.status == BROKEN
+    ]
+    assert {n for n, s in statuses.items() if s == NOT_MODELLED} == _NOT_MODELLED
+    # round-off only: every ratio of a kept group within 1e-13 (far inside RTOL = 1e-6)
+    assert all(abs(r.ratio - 1) < 1e-13 for r in rows if r.ratio is not None and r.status == KEPT)
+
+
+_NOT_MODELLED = {"reynolds_number", "froude_number", "ratio_of_specific_heats"}
+
+
+def test_preset_factors(tmp_path) -> None:
+    full = load_case(FULL_CONTROL)
+
+    def factors(scaling: str) -> Factors:
+        model = load_case(_model(tmp_path, FULL_CONTROL, f'kind = "similarity"\n{scaling}'))
+        return infer_factors(full, model)
+
+    mach = factors('preset = "mach"\nlength = "1:6"')
+    assert (mach.length, mach.velocity, mach.density) == pytest.approx((1 / 6, 1, 1), rel=1e-14)
+    froude = factors('preset = "froude"\nlength = "1:4"')
+    assert froude.velocity == pytest.approx(0.5, rel=1e-14)
+    heavy = factors('preset = "heavy-gas"\nlength = "1:2"')
+    # R-134a, ideal gas at 1 atm, 15 °C (docs/scaling.md §3): 4.315 kg/m³, 161.2 m/s
+    assert heavy.density * 1.225 == pytest.approx(4.3151, abs=5e-4)
+    assert heavy.velocity * 340.294 == pytest.approx(161.15, abs=0.05)
+
+
+def test_geometric_model_breaks_exactly_the_expected_groups(tmp_path) -> None:
+    """Only lengths change: the Mach group (a_∞ kept, ω_α b ÷ 6), and every group with a
+    mass or a time that is not a rate: H_max/(m b² ω_α²) (× 6⁴ with m ∝ b²), moduli
+    G/(m ω_α²) (× 6²) and the voltage group V_max d₃₁/b (× 6)."""
+    scaling = 'kind = "similarity"\npreset = "geometric"\nlength = "1:6"'
+    full = load_case(FULL_CONTROL)
+    model = load_case(_model(tmp_path, FULL_CONTROL, scaling))
+    broken = {r.name: r.ratio for r in compare(full, model) if r.status == BROKEN}
+    assert broken.keys() == {"flow.speed_of_sound", "actuator.max_hinge_moment"}
+    assert broken["flow.speed_of_sound"] == pytest.approx(6.0, rel=1e-12)
+    assert broken["actuator.max_hinge_moment"] == pytest.approx(6.0**4, rel=1e-12)
+    pzt_model = load_case(_model(tmp_path, PZT, scaling, name="p"))
+    pzt_broken = {r.name for r in compare(load_case(PZT), pzt_model) if r.status == BROKEN}
+    assert pzt_broken == {
+        "flow.speed_of_sound",
+        "actuator.max_hinge_moment",
+        "actuator.face_shear_modulus",
+        "actuator.core_shear_modulus",
+        "actuator.actuator_modulus",
+        "actuator.max_voltage",
+    }
+    assert model.scales.pitch_frequency == full.scales.pitch_frequency
+    assert model.settings["actuator"] == full.settings["actuator"]
+
+
+def test_eq26_damping_breaks_zeta_and_explicit_values_override(tmp_path) -> None:
+    full = load_case(FULL_CONTROL)
+    scaling = 'kind = "similarity"\npreset = "mach"\nlength = "1:6"\ndamping = "eq26"'
+    extra = '\n[actuator]\nmax_rate = "360 deg/s"\n'
+    model = load_case(_model(tmp_path, FULL_CONTROL, scaling, extra))
+    assert model.section.damping_ratio == pytest.approx(0.002 / 6, rel=1e-14)
+    broken = {r.name: r for r in compare(full, model) if r.status == BROKEN}
+    assert broken.keys() == {"section.damping_ratio", "actuator.max_rate"}
+    assert broken["actuator.max_rate"].ratio == pytest.approx(360 / 540, rel=1e-12)
+    # the other actuator values are still the scaled ones
+    assert model.settings["actuator"]["max_hinge_moment"] == pytest.approx(3244.088 / 36, rel=1e-6)
+
+
+def test_restore_puts_one_group_back(tmp_path) -> None:
+    full = load_case(FULL_CONTROL)
+    scaling = 'kind = "similarity"\npreset = "mach"\nlength = "1:6"'
+    extra = '\n[section]\nmass_ratio = 20.241\n\n[actuator]\nmax_rate = "360 deg/s"\n'
+    path = _model(tmp_path, FULL_CONTROL, scaling, extra)
+    model = load_case(path)
+    for group in ("section.mass_ratio", "actuator.max_rate"):
+        modifiers = restore(full, model, group)
+        fixed = load_case(path, modifiers=modifiers)
+        status = {r.name: r.status for r in compare(full, fixed)}
+        assert status[group] == KEPT
+        other = "actuator.max_rate" if group == "section.mass_ratio" else "section.mass_ratio"
+        assert status[other] == BROKEN
+    with pytest.raises(ValueError, match="not modelled"):
+        restore(full, model, "reynolds_number")
+
+
+def test_one_case_ledger(full_control) -> None:
+    rows = {r.name: r for r in ledger(full_control)}
+    assert rows["section.mass_ratio"].full == pytest.approx(25.6)
+    assert rows["section.mass_ratio"].model is None
+    assert rows["reynolds_number"].status == NOT_MODELLED
+    assert "average_power" not in rows  # outputs have no value in a case
+
+
+# --- aeroscale scale -------------------------------------------------------------------------
+
+
+def _cli(argv: list[str], capsys) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    out, err = capsys.readouterr()
+    code = exit_info.value.code
+    return (code if isinstance(code, int) else 1), out, err
+
+
+@pytest.mark.parametrize("preset", ["mach", "froude", "heavy-gas", "geometric"])
+def test_scale_writes_a_model_that_round_trips(tmp_path, capsys, preset) -> None:
+    out = tmp_path / "model.toml"
+    code, stdout, err = _cli(
+        ["scale", str(FULL_CONTROL), "--length", "1:6", "--preset", preset, "-o", str(out)],
+        capsys,
+    )
+    assert code == 0, err
+    text = out.read_text()
+    assert "extends = " in text and "[scaling]" in text and f'preset = "{preset}"' in text
+    assert "#   section.semichord" in text and "(x 0.16666667)" in text
+    full = load_case(FULL_CONTROL)
+    model = load_case(out)
+    rows = compare(full, model)
+    broken = {r.name for r in rows if r.status == BROKEN}
+    if preset == "geometric":
+        assert broken == {"flow.speed_of_sound", "actuator.max_hinge_moment"}
+        assert "broken groups (2)" in stdout
+    else:
+        assert not broken
+        assert "every Π group kept" in stdout
+    expected = scaled_document(full, model_rule(full, model, preset)).document
+    for table in ("section", "flow", "actuator", "simulation"):
+        assert model.settings[table] == expected[table]
+
+
+def model_rule(full, model, preset):
+    from aeroscale.scaling.rules import LengthOnlyRule
+
+    factors = infer_factors(full, model)
+    return LengthOnlyRule(factors.length) if preset == "geometric" else factors
+
+
+def test_scale_never_overwrites_without_force(tmp_path, capsys) -> None:
+    out = tmp_path / "model.toml"
+    out.write_text("# mine\n")
+    argv = ["scale", str(FULL_CONTROL), "--length", "1:6", "--preset", "mach", "-o", str(out)]
+    code, _, err = _cli(argv, capsys)
+    assert code == 4 and "--force" in err and "Traceback" not in err
+    assert out.read_text() == "# mine\n"
+    code, _, err = _cli([*argv, "--force"], capsys)
+    assert code == 0, err
+    assert "[scaling]" in out.read_text()
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (["--length", "0"], "--length 0: the length factor must be a positive"),
+        (["--length", "nan"], "--length nan:"),
+        (["--length", "big"], "--length big: expected a factor"),
+        (["--length", "-1:6"], "must be positive"),
+        (["--length", "1:6", "--preset", "mach", "--velocity", "2"], "--velocity: preset 'mach'"),
+        (["--length", "1:6", "--preset", "geometric", "--density", "2"], "--density:"),
+        (["--length", "1:6", "--preset", "heavy-gas", "--velocity", "1"], "--velocity:"),
+        (["--length", "1:6", "--preset", "machh"], "unknown preset 'machh'"),
+        (["--preset", "mach"], "--length: preset 'mach' needs the length factor"),
+        (["--length", "1:6", "--damping", "half"], "--damping half: expected one of"),
+        (["--length", "1:6", "--preset", "heavy-gas", "--gas", "xenon"], "unknown gas"),
+    ],
+)
+def test_scale_bad_options_are_usage_errors(tmp_path, capsys, options, message) -> None:
+    out = tmp_path / "model.toml"
+    code, _, err = _cli(["scale", str(FULL_CONTROL), *options, "-o", str(out)], capsys)
+    assert code == 4, err
+    assert message in err and "Traceback" not in err
+    assert not out.exists() and not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(
+    ("scaling", "line", "message"),
+    [
+        ('kind = "similarity"\npreset = "mach"\nlength = 0', 10, "[scaling] length:"),
+        ('kind = "similarity"\npreset = "mach"\nlength = "six"', 10, "expected a factor"),
+        ('kind = "similarity"\npreset = "mach"\nlength = nan', 10, "positive finite"),
+        ('kind = "similarity"\npreset = "mach"\nlength = "1:6"\nvelocity = 3', 11, "contradicts"),
+        ('kind = "similarity"\npreset = "supersonic"\nlength = "1:6"', 9, "unknown preset"),
+        ('kind = "similarity"\npreset = "mach"', 7, "needs the length factor"),
+        ('kind = "similar"\nlength = "1:6"', 8, "[scaling] kind:"),
+        ('kind = "similarity"\nlength = "1:6"\nratio = 2', 10, "ratio"),
+    ],
+)
+def test_bad_scaling_tables_name_file_line_and_key(tmp_path, capsys, scaling, line, message):
+    path = _model(tmp_path, FULL_CONTROL, scaling)
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 2, err
+    assert f"{path}:{line}:" in err and message in err, err
+    assert "Traceback" not in err

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Protocol
 
 from aeroscale.scaling.dimensions import LENGTH, Dimension
@@ -81,16 +82,20 @@ class Factors:
         so that a quantity whose factor is 1 (a density at n_ρ = 1, a speed at n_V = 1) keeps
         its value bit for bit.
         """
-        m, length, t, i = dimension.exponents
         factor = 1.0
-        for base, exponent in (
-            (self.density, m + i),
-            (self.length, 3 * m + length + t + i),
-            (self.velocity, 3 * i - t),
+        for base, exponent in zip(
+            (self.density, self.length, self.velocity), factor_exponents(dimension), strict=True
         ):
             if exponent:
                 factor *= base ** float(exponent)
         return factor
+
+
+def factor_exponents(dimension: Dimension) -> tuple[Fraction, Fraction, Fraction]:
+    """The exponents (of n_ρ, n_b, n_V) of the factor of a quantity of that dimension:
+    M^m L^l T^t I^i scales as n_ρ^(m+i) · n_b^(3m+l+t+i) · n_V^(3i−t)."""
+    m, length, t, i = dimension.exponents
+    return (m + i, 3 * m + length + t + i, 3 * i - t)
 
 
 IDENTITY = Factors(1.0, 1.0, 1.0)
@@ -182,6 +187,7 @@ __all__ = [
     "LengthOnlyRule",
     "Rule",
     "ScalingError",
+    "factor_exponents",
     "SimilarityRule",
     "parse_factor",
 ]

@@ -192,6 +192,7 @@ class Results:
                     "density": self.scales.density,
                     "speed_of_sound": self.scales.speed_of_sound,
                     "mass_per_span": self.scales.mass_per_span,
+                    "mass_ratio": self.scales.mass_ratio,
                 },
             }
         )

@@ -8,6 +8,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = ROOT / "cases"
+#: The paper's cases as the full single files they were before `extends` (for text edits).
+FULL_CASES = ROOT / "tests" / "fixtures" / "presente2001_full"
 
 
 @pytest.fixture(scope="session")

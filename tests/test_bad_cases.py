@@ -1,8 +1,10 @@
 """Bad input: every broken case file is reported compiler-style, exit 2, nothing run.
 
-Each file in ``tests/bad_cases/`` is the good case ``cases/presente2001/incompressible.toml``
-with ONE deliberate mistake. The table below holds the exact first line ``aeroscale`` prints
-for it on stderr, after ``FILE:`` (the path exactly as given on the command line).
+Each file in ``tests/bad_cases/`` is the good case
+``tests/fixtures/presente2001_full/incompressible.toml`` (the full copy of
+``cases/presente2001/incompressible.toml``) with ONE deliberate mistake. The table below
+holds the exact first line ``aeroscale`` prints for it on stderr, after ``FILE:`` (the path
+exactly as given on the command line).
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from tests.conftest import ROOT
 
 BAD = ROOT / "tests" / "bad_cases"
 GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
+#: The same case as one full file (before the cases were rewritten with extends).
+GOOD_FULL = ROOT / "tests" / "fixtures" / "presente2001_full" / "incompressible.toml"
 
 # Which plugins failed to import changes while plugins are being written; the unknown-kind hint
 # names them, so that part of the line is not compared.
@@ -307,7 +311,7 @@ def _replace_line(text: str, old: str, new: str) -> str:
 def test_every_problem_is_reported_in_file_order_before_anything_runs(
     capsys, monkeypatch, tmp_path
 ):
-    text = GOOD.read_text()
+    text = GOOD_FULL.read_text()
     for old, new in [
         ("schema = 1", "schema = 3"),
         ('semichord = "35 in"', 'semichrd = "35 in"'),

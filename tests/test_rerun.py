@@ -470,9 +470,9 @@ DEG = 180.0 / np.pi
 def control_results() -> Results:
     """The incompressible section with the paper's flap control; 1001 samples per run."""
     from aeroscale.case.load import load_case_text
-    from tests.conftest import CASES
+    from tests.conftest import FULL_CASES
 
-    text = (CASES / "presente2001" / "incompressible.toml").read_text() + CONTROL_TABLES
+    text = (FULL_CASES / "incompressible.toml").read_text() + CONTROL_TABLES
     return run(load_case_text(text, "control.toml"))
 
 

@@ -13,7 +13,7 @@ from aeroscale.engine import aeroelastic_system, open_loop
 from aeroscale.model import stability as st
 from aeroscale.plugins import build_registry
 from aeroscale.providers import AerodynamicsProvider
-from tests.conftest import CASES
+from tests.conftest import CASES, FULL_CASES
 
 
 def _with(case, **stability):
@@ -117,7 +117,7 @@ class PrandtlGlauert(AerodynamicsProvider):
 def test_matched_point_converges_to_flight_mach():
     registry = build_registry()
     registry.register(PrandtlGlauert, "tests", "0")
-    text = (CASES / "presente2001" / "incompressible.toml").read_text()
+    text = (FULL_CASES / "incompressible.toml").read_text()
     text = text.replace('kind = "theodorsen"', 'kind = "test-prandtl-glauert"')
     from aeroscale.case.load import load_case_text
 
@@ -140,7 +140,7 @@ def test_matched_point_converges_to_flight_mach():
 def test_fixed_mach_is_reported_as_found():
     registry = build_registry()
     registry.register(PrandtlGlauert, "tests", "0")
-    text = (CASES / "presente2001" / "incompressible.toml").read_text()
+    text = (FULL_CASES / "incompressible.toml").read_text()
     text = text.replace('kind = "theodorsen"', 'kind = "test-prandtl-glauert"')
     text = text.replace('mach = "matched"', "mach = 0.5")
     from aeroscale.case.load import load_case_text
@@ -222,7 +222,7 @@ def test_unstable_at_the_lowest_speed_is_not_flutter_there(incompressible_case):
 def test_no_subsonic_matched_point_is_null_with_a_reason():
     registry = build_registry()
     registry.register(PrandtlGlauert, "tests", "0")
-    text = (CASES / "presente2001" / "incompressible.toml").read_text()
+    text = (FULL_CASES / "incompressible.toml").read_text()
     text = text.replace('kind = "theodorsen"', 'kind = "test-prandtl-glauert"')
     text = text.replace('frequency = "110 rad/s"', 'frequency = "300 rad/s"')  # V ∝ ω_α
     from aeroscale.case.load import load_case_text

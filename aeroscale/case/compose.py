@@ -409,24 +409,22 @@ def _merge_table(
             _merge_table(existing, value, child, origins, source_origins)
         elif isinstance(key, str) and isinstance(value, dict) and _indexes(value):
             # a modifier into an array of tables: simulation.0.duration
-            if not isinstance(existing, list):
-                target[key] = {}
-                _merge_table(target[key], value, child, origins, source_origins)
-                continue
+            entries = existing if isinstance(existing, list) else []
             for index, item in value.items():
-                if not 0 <= index < len(existing) or not isinstance(existing[index], dict):
+                if not 0 <= index < len(entries) or not isinstance(entries[index], dict):
+                    last = f"end at {len(entries) - 1}" if entries else "there is none"
                     raise CaseError(
                         [
                             _problem(
-                                f"{'.'.join(map(str, child))} has {len(existing)} entries; "
+                                f"{'.'.join(map(str, child))} has {len(entries)} entries; "
                                 f"there is no entry {index}",
                                 source_origins.get((*child, index)),
                                 child,
-                                f"indexes start at 0 and end at {len(existing) - 1}",
+                                f"indexes start at 0 and {last}",
                             )
                         ]
                     )
-                _merge_table(existing[index], item, (*child, index), origins, source_origins)
+                _merge_table(entries[index], item, (*child, index), origins, source_origins)
         else:
             target[key] = copy.deepcopy(value)
             _drop(origins, child)

@@ -62,4 +62,20 @@ def render_resolved(case: Case) -> str:
             f"[{p.section}] {p.kind} from {p.plugin} {p.version}" for p in case.providers.values()
         ),
     ]
+    section = case.settings.get("section", {})
+    scales = case.scales
+    if "mass_per_span" in section:
+        header.append(
+            f"# derived: mass_ratio μ = m/(π ρ b²) = {scales.mass_ratio!r} at ρ = "
+            f"{scales.density!r} kg/m³"
+        )
+    else:
+        header.append(f"# derived: mass_per_span m = π ρ b² μ = {scales.mass_per_span!r} kg/m")
+    if case.flow.atmosphere is not None:
+        at = f" at {case.flow.altitude!r} m" if case.flow.altitude is not None else ""
+        header.append(
+            f'# [flow] density and speed_of_sound: atmosphere = "{case.flow.atmosphere}"{at}'
+        )
+    if len(case.chain) > 1:
+        header.append("# composed from: " + " ← ".join(reversed(case.chain)))
     return "\n".join(header) + "\n" + dumps(case.settings)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -33,7 +34,8 @@ from aeroscale_actuators.flap import FlapActuator, FlapSettings
 from aeroscale_actuators.pzt import PztActuator
 from aeroscale_estimation.kalman import KalmanObserver, KalmanSettings
 
-from aeroscale.case.load import load_case_text
+from aeroscale.case.compose import parse_modifier
+from aeroscale.case.load import load_case
 from aeroscale.case.model import Case
 from aeroscale.engine import Aeroelastic, aeroelastic_system, flutter_at, run
 from aeroscale.model.simulation import (
@@ -87,15 +89,9 @@ DURATION = 200.0
 # ---------------------------------------------------------------------------------------------
 
 
-def load(name: str, replace: dict[str, str] | None = None) -> Case:
-    """A case of cases/presente2001, optionally with literal text replacements (a copy)."""
-    path = CASES / f"{name}.toml"
-    text = path.read_text(encoding="utf-8")
-    for old, new in (replace or {}).items():
-        if old not in text:
-            raise RuntimeError(f"{old!r} not in {path.name}")
-        text = text.replace(old, new)
-    return load_case_text(text, str(path), path)
+def load(name: str, settings: Sequence[str] = ()) -> Case:
+    """A case of cases/presente2001, optionally modified as ``--set KEY=VALUE`` would."""
+    return load_case(CASES / f"{name}.toml", modifiers=[parse_modifier(s) for s in settings])
 
 
 @dataclass
@@ -638,18 +634,17 @@ def saturation(fs: Setup, tl: Setup) -> dict[str, Any]:
 
 
 def asm_variants() -> dict[str, Setup]:
-    base = {"mass_ratio = 20.241": "mass_ratio = 20.241"}
-    variants = {
-        "ASM (paper: μ = 20.241, ζ = 0.000333, 360 deg/s)": base,
-        "ASM, μ = 25.6": {"mass_ratio = 20.241": "mass_ratio = 25.6"},
-        "ASM, ζ = 0.002": {"damping_ratio = 0.000333": "damping_ratio = 0.002"},
-        "similar ASM (μ = 25.6, ζ = 0.002, 540 deg/s, 729.3/36)": {
-            "mass_ratio = 20.241": "mass_ratio = 25.6",
-            "damping_ratio = 0.000333": "damping_ratio = 0.002",
-            'max_rate = "360 deg/s"': 'max_rate = "540 deg/s"',
-            'max_hinge_moment = "20.26 lbf*in/in"': 'max_hinge_moment = "20.2583333 lbf*in/in"',
-            'semichord = "5.8333 in"': 'semichord = "5.833333333 in"',
-        },
+    variants: dict[str, list[str]] = {
+        "ASM (paper: μ = 20.241, ζ = 0.000333, 360 deg/s)": [],
+        "ASM, μ = 25.6": ["section.mass_ratio=25.6"],
+        "ASM, ζ = 0.002": ["section.damping_ratio=0.002"],
+        "similar ASM (μ = 25.6, ζ = 0.002, 540 deg/s, 729.3/36)": [
+            "section.mass_ratio=25.6",
+            "section.damping_ratio=0.002",
+            'actuator.max_rate="540 deg/s"',
+            'actuator.max_hinge_moment="20.2583333 lbf*in/in"',
+            'section.semichord="5.833333333 in"',
+        ],
     }
     return {label: setup(load("asm_control", rep)) for label, rep in variants.items()}
 

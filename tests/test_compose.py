@@ -1,0 +1,349 @@
+"""Case composition: ``extends`` chains, modifiers, origins, and the paper's rewritten cases."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from aeroscale.case.compose import Modifier, compose, parse_modifier
+from aeroscale.case.load import load_case
+from aeroscale.errors import CaseError, UsageError
+from tests.conftest import CASES, FULL_CASES
+
+FULL = FULL_CASES
+#: A complete, valid case (the old full copy of incompressible.toml), as a base for chains.
+BASE_TEXT = (FULL / "incompressible.toml").read_text()
+
+
+def _line(text: str, start: str) -> int:
+    """1-based line of the only line of ``text`` that starts with ``start``."""
+    found = [n for n, line in enumerate(text.splitlines(), 1) if line.startswith(start)]
+    assert len(found) == 1, (start, found)
+    return found[0]
+
+
+def _chain(tmp_path, **files: str):
+    for name, text in files.items():
+        (tmp_path / f"{name}.toml").write_text(text)
+    return tmp_path
+
+
+def _problems(path, modifiers=()):
+    with pytest.raises(CaseError) as info:
+        load_case(path, modifiers=modifiers)
+    return [p.format() for p in info.value.problems], info.value.problems
+
+
+# ------------------------------------------------------------------------------ merging
+
+
+def test_deep_merge_key_by_key_scalars_and_arrays_replace(tmp_path):
+    _chain(
+        tmp_path,
+        base=BASE_TEXT,
+        derived='schema = 1\nextends = "base.toml"\n\n[case]\nname = "derived"\n\n'
+        '[section.pitch]\nfrequency = "100 rad/s"\n\n[approximation]\nlags = [0.1, 0.5]\n',
+    )
+    case = load_case(tmp_path / "derived.toml")
+    base = load_case(tmp_path / "base.toml")
+    assert case.name == "derived"
+    # the one key set three tables deep replaces the base's; its siblings are inherited
+    assert case.settings["section"]["pitch"] == {
+        **base.settings["section"]["pitch"],
+        "frequency": 100.0,
+    }
+    assert case.settings["section"]["plunge"] == base.settings["section"]["plunge"]
+    assert case.settings["case"]["description"] == base.settings["case"]["description"]
+    # an array replaces the base's array as a whole (not element by element)
+    assert case.settings["approximation"]["lags"] == [0.1, 0.5]
+    assert case.settings["approximation"]["max_reduced_frequency"] == 1.3
+    assert case.chain == (str(tmp_path / "derived.toml"), str(tmp_path / "base.toml"))
+
+
+def test_array_of_tables_replaces_as_a_whole(tmp_path):
+    control = (FULL / "full_scale_control.toml").read_text()
+    _chain(
+        tmp_path,
+        base=control,
+        derived='schema = 1\nextends = "base.toml"\n\n[[simulation]]\nname = "only"\n'
+        'disturbance = { kind = "pitch-step", value = "1 deg" }\nspeed_ratios = [1.0]\n'
+        "duration = 20.0\n",
+    )
+    case = load_case(tmp_path / "derived.toml")
+    assert [s.name for s in case.simulations] == ["only"]
+    assert "observer" not in case.settings["simulation"][0]  # not inherited from case-I
+    assert len(case.settings["simulation"]) == 1
+
+
+def test_changing_kind_redeclares_the_table(tmp_path):
+    # dlm settings over a Theodorsen base: with a leak, theodorsen would see "panels" and refuse
+    dlm = BASE_TEXT.replace('kind = "theodorsen"', 'kind = "dlm"\npanels = 20')
+    _chain(
+        tmp_path,
+        base=dlm,
+        derived='schema = 1\nextends = "base.toml"\n\n[aerodynamics]\nkind = "theodorsen"\n',
+        same='schema = 1\nextends = "base.toml"\n\n[aerodynamics]\nkind = "dlm"\n'
+        "richardson_levels = 2\n",
+    )
+    assert load_case(tmp_path / "base.toml").settings["aerodynamics"]["panels"] == 20
+    case = load_case(tmp_path / "derived.toml")
+    assert case.settings["aerodynamics"] == {"kind": "theodorsen"}
+    assert case.origins[("aerodynamics",)].file.endswith("derived.toml")
+    # the same kind merges key by key
+    same = load_case(tmp_path / "same.toml").settings["aerodynamics"]
+    assert (same["panels"], same["richardson_levels"]) == (20, 2)
+
+
+def test_alternative_keys_switch_in_a_derived_file(tmp_path):
+    _chain(
+        tmp_path,
+        base=BASE_TEXT,
+        derived='schema = 1\nextends = "base.toml"\n\n[section]\nmass_per_span = "80 kg/m"\n\n'
+        "[flow]\ndensity = 1.0\nspeed_of_sound = 300.0\n",
+    )
+    case = load_case(tmp_path / "derived.toml")
+    assert "mass_ratio" not in case.settings["section"]
+    assert case.settings["flow"]["density"] == 1.0
+    assert case.scales.mass_ratio == pytest.approx(80.0 / (math.pi * 1.0 * 0.889**2), rel=1e-12)
+
+
+def test_schema_and_extends_are_not_inherited(tmp_path):
+    _chain(tmp_path, base=BASE_TEXT, derived='extends = "base.toml"\n')
+    lines, _ = _problems(tmp_path / "derived.toml")
+    assert lines == [
+        f"{tmp_path / 'derived.toml'}:1: schema: missing required key (add schema = 1 at the top)"
+    ]
+
+
+# ------------------------------------------------------------------------------ origins
+
+
+def test_error_origins_in_a_three_file_chain(tmp_path):
+    base = BASE_TEXT.replace("damping_ratio = 0.002", "damping_ratio = -0.5")
+    mid = 'schema = 1\nextends = "base.toml"\n\n[section.plunge]\nfrequency_ratio = -1\n'
+    top = 'schema = 1\nextends = "mid.toml"\n\n[case]\nname = "top"\n'
+    _chain(tmp_path, base=base, mid=mid, top=top)
+    b, m, t = (str(tmp_path / f"{n}.toml") for n in ("base", "mid", "top"))
+    option = parse_modifier("section.pitch.frequency=-3")
+    lines, problems = _problems(tmp_path / "top.toml", [option])
+    damping = _line(base, "damping_ratio")
+    assert lines == [
+        # the middle file wrote it: its line, pulled in by top
+        f"{m}:5: [section.plunge] frequency_ratio: must be > 0, got -1 (inherited via {t})",
+        # the base wrote it: the base's line, pulled in by mid then top
+        f"{b}:{damping}: [section] damping_ratio: must be ≥ 0, got -0.5 (inherited via {m}, {t})",
+        # the command line set it: the option, no file line
+        "--set section.pitch.frequency=-3: [section.pitch] frequency: must be > 0 rad/s, got -3",
+    ]
+    assert problems[2].option == "--set section.pitch.frequency=-3" and problems[2].line is None
+
+
+def test_origins_of_values(tmp_path):
+    _chain(
+        tmp_path, base=BASE_TEXT, top='schema = 1\nextends = "base.toml"\n\n[case]\nname = "t"\n'
+    )
+    case = load_case(tmp_path / "top.toml", modifiers=[parse_modifier("section.mass_ratio=20")])
+    origin = case.origins[("section", "semichord")]
+    assert (origin.file, origin.line, origin.via) == (
+        str(tmp_path / "base.toml"),
+        _line(BASE_TEXT, "semichord"),
+        (str(tmp_path / "top.toml"),),
+    )
+    assert case.origins[("case", "name")].format() == f"{tmp_path / 'top.toml'}:5"
+    assert case.origins[("section", "mass_ratio")].format() == "--set section.mass_ratio=20"
+    assert case.settings["section"]["mass_ratio"] == 20.0
+
+
+# ------------------------------------------------------------------------------ refused chains
+
+
+def _refused(tmp_path, top: str, **files: str) -> str:
+    _chain(tmp_path, **files)
+    lines, _ = _problems(tmp_path / f"{top}.toml")
+    assert len(lines) == 1
+    return lines[0]
+
+
+def test_extends_itself(tmp_path):
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "a.toml"\n')
+    a = tmp_path / "a.toml"
+    assert line == (
+        f"{a}:2: extends: a case cannot extend itself (chain: {a} → {a}) "
+        "(remove extends, or name another file)"
+    )
+
+
+def test_a_longer_cycle_names_every_file(tmp_path):
+    line = _refused(
+        tmp_path,
+        "a",
+        a='schema = 1\nextends = "b.toml"\n',
+        b='schema = 1\nextends = "c.toml"\n',
+        c='schema = 1\n\nextends = "a.toml"\n',
+    )
+    a, b, c = (tmp_path / f"{n}.toml" for n in "abc")
+    assert line == (
+        f"{c}:3: extends: extends 'a.toml' makes a cycle (chain: {a} → {b} → {c} → {a}) "
+        f"(a case cannot extend itself through other files) (inherited via {b}, {a})"
+    )
+
+
+def test_missing_base(tmp_path):
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "sub/none.toml"\n')
+    a = tmp_path / "a.toml"
+    assert line == (
+        f"{a}:2: extends: base case 'sub/none.toml' not found (chain: {a} → "
+        f"{tmp_path / 'sub' / 'none.toml'}) (the path is relative to {a}'s folder)"
+    )
+
+
+def test_base_is_a_directory(tmp_path):
+    (tmp_path / "dir").mkdir()
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "dir"\n')
+    assert "base case 'dir' is a folder, not a case file" in line
+    assert line.startswith(f"{tmp_path / 'a.toml'}:2: extends: ")
+
+
+def test_base_is_not_toml(tmp_path):
+    (tmp_path / "notes.txt").write_text("this is = not [toml\n")
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "notes.txt"\n')
+    assert line.startswith(f"{tmp_path / 'notes.txt'}:1: TOML syntax error")
+    assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
+
+
+def test_base_of_another_schema_or_none(tmp_path):
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "b.toml"\n', b="schema = 2\n")
+    a, b = tmp_path / "a.toml", tmp_path / "b.toml"
+    assert line == (
+        f"{b}:1: schema: base case is not a case file of this schema: unsupported schema "
+        f"version 2 (chain: {a} → {b}) (this aeroscale reads schema = 1) (inherited via {a})"
+    )
+    line = _refused(tmp_path, "c", c='schema = 1\nextends = "d.toml"\n', d="[case]\nname = 'd'\n")
+    assert "base case is not a case file of this schema: missing required key" in line
+
+
+def test_extends_must_be_a_path(tmp_path):
+    line = _refused(tmp_path, "a", a="schema = 1\nextends = 3\n")
+    assert "extends: expected the path of a base case file, got 3" in line
+
+
+# ------------------------------------------------------------------------------ --set
+
+
+def test_parse_modifier():
+    assert parse_modifier("section.mass_ratio=20") == Modifier(
+        "section.mass_ratio", 20, "--set section.mass_ratio=20"
+    )
+    assert parse_modifier('section.semichord="0.5 m"').value == "0.5 m"
+    assert parse_modifier("stability.speeds=[0.5, 3.0]").value == [0.5, 3.0]
+    assert parse_modifier("simulation.0.duration=50").path == ("simulation", 0, "duration")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("section.mass_ratio", "--set section.mass_ratio: expected KEY=VALUE"),
+        ("=3", "--set =3: expected KEY=VALUE"),
+        ("section..x=3", "is not a dotted key"),
+        ("section.x=", "no value after '='"),
+        (
+            "flow.atmosphere=isa",
+            "--set flow.atmosphere=isa: the value is not TOML (a string goes in quotes: "
+            "--set 'flow.atmosphere=\"isa\"')",
+        ),
+    ],
+)
+def test_parse_modifier_refuses(text, message):
+    with pytest.raises(UsageError) as info:
+        parse_modifier(text)
+    assert message in str(info.value)
+    assert info.value.exit_code == 4
+
+
+@pytest.mark.parametrize(
+    ("setting", "expected"),
+    [
+        ("section.mas_ratio=20", "[section] mas_ratio: unknown key (did you mean 'mass_ratio'?)"),
+        ("sektion.mass_ratio=20", "sektion: unknown table (did you mean 'section'?)"),
+        ("section.mass_ratio=true", "[section] mass_ratio: expected a number, got true"),
+        (
+            'section.semichord="3 s"',
+            '[section] semichord: expected a length (e.g. "35 in"), got "3 s"',
+        ),
+        ("simulation.0.duration=5", "simulation: simulation has 0 entries; there is no entry 0"),
+    ],
+)
+def test_set_errors_name_the_option(setting, expected):
+    path = CASES / "presente2001" / "incompressible.toml"
+    with pytest.raises(CaseError) as info:
+        load_case(path, modifiers=[parse_modifier(setting)])
+    first = info.value.problems[0].format()
+    assert first.startswith(f"--set {setting}: "), first
+    assert expected in first
+
+
+def test_set_with_units_and_into_an_array_of_tables():
+    path = CASES / "presente2001" / "full_scale_control.toml"
+    case = load_case(
+        path,
+        modifiers=[
+            parse_modifier('section.semichord="0.5 m"'),
+            parse_modifier("simulation.1.duration=50"),
+        ],
+    )
+    assert case.settings["section"]["semichord"] == 0.5
+    assert [s["duration"] for s in case.settings["simulation"]] == [200.0, 50.0, 200.0]
+    with pytest.raises(CaseError) as info:
+        load_case(path, modifiers=[parse_modifier("simulation.3.duration=50")])
+    assert info.value.problems[0].format() == (
+        "--set simulation.3.duration=50: simulation: simulation has 3 entries; there is no "
+        "entry 3 (indexes start at 0 and end at 2)"
+    )
+
+
+def test_later_modifier_wins_and_kind_redeclares():
+    path = CASES / "presente2001" / "full_scale.toml"
+    case = load_case(
+        path,
+        modifiers=[
+            parse_modifier("section.mass_ratio=10"),
+            parse_modifier("section.mass_ratio=30"),
+            parse_modifier('aerodynamics.kind="theodorsen"'),
+        ],
+    )
+    assert case.settings["section"]["mass_ratio"] == 30.0
+    assert case.settings["aerodynamics"] == {"kind": "theodorsen"}
+
+
+# ------------------------------------------------------------------------------ the paper's cases
+
+PAPER = sorted(p.name for p in FULL.glob("*.toml"))
+
+
+def test_the_old_full_copies_are_all_there():
+    assert len(PAPER) == 9
+
+
+@pytest.mark.parametrize("name", PAPER)
+def test_rewritten_paper_case_resolves_to_the_old_settings(name):
+    new = load_case(CASES / "presente2001" / name)
+    old = load_case(FULL / name)
+    assert new.settings == old.settings  # exactly: the same numbers, not approximately
+    assert new.name == old.name
+    if name != "full_scale.toml":
+        assert len(new.chain) >= 2  # it states only its differences
+
+
+def test_rewritten_cases_state_only_differences():
+    # the nine cases were 9 × ~45 lines; the family is much shorter
+    lines = sum(len((CASES / "presente2001" / n).read_text().splitlines()) for n in PAPER)
+    old = sum(len((FULL / n).read_text().splitlines()) for n in PAPER)
+    assert lines < 0.6 * old
+
+
+def test_compose_alone_returns_plain_data():
+    composition = compose(CASES / "presente2001" / "asm.toml")
+    assert composition.document["section"]["mass_ratio"] == 20.241
+    assert composition.document["section"]["semichord"] == "5.8333 in"  # not validated here
+    assert composition.chain[-1].endswith("full_scale.toml")

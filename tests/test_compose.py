@@ -325,7 +325,12 @@ def test_the_old_full_copies_are_all_there():
     assert len(PAPER) == 9
 
 
-@pytest.mark.parametrize("name", PAPER)
+#: The scaled models derive their values with [scaling]; tests/test_scaling.py compares them
+#: with the old copies to the rounding of the printed values.
+SCALED = [n for n in PAPER if "[scaling]" in (CASES / "presente2001" / n).read_text()]
+
+
+@pytest.mark.parametrize("name", [n for n in PAPER if n not in SCALED])
 def test_rewritten_paper_case_resolves_to_the_old_settings(name):
     new = load_case(CASES / "presente2001" / name)
     old = load_case(FULL / name)
@@ -345,5 +350,6 @@ def test_rewritten_cases_state_only_differences():
 def test_compose_alone_returns_plain_data():
     composition = compose(CASES / "presente2001" / "asm.toml")
     assert composition.document["section"]["mass_ratio"] == 20.241
-    assert composition.document["section"]["semichord"] == "5.8333 in"  # not validated here
+    # not validated here, and [scaling] is a load step: compose alone keeps the base's value
+    assert composition.document["section"]["semichord"] == "35 in"
     assert composition.chain[-1].endswith("full_scale.toml")

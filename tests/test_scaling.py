@@ -229,7 +229,9 @@ def _third_party_registry(*providers: type[Provider]):
 
 
 def _with_actuator(kind: str) -> str:
-    text = FULL_CONTROL.read_text()
+    from tests.conftest import FULL_CASES
+
+    text = (FULL_CASES / "full_scale_control.toml").read_text()
     return text.replace('kind = "flap"', f'kind = "{kind}"')
 
 
@@ -501,3 +503,73 @@ def test_bad_scaling_tables_name_file_line_and_key(tmp_path, capsys, scaling, li
     assert code == 2, err
     assert f"{path}:{line}:" in err and message in err, err
     assert "Traceback" not in err
+
+
+# --- the paper's scaled cases ----------------------------------------------------------------
+
+#: The old hand-written copies rounded the values [scaling] now computes by factors, as the
+#: paper prints them: b = 5.8333 in (35/6 in to 5 digits: 5.7e-6), ζ = 0.000333 (0.002/6 to
+#: 3 digits: 1.0e-3), H_max = 20.26 lbf·in/in (729.3/36 to 4 digits: 8.2e-5). Every other
+#: value must be the same number.
+ROUNDED = {
+    ("section", "semichord"): 1e-5,
+    ("section", "damping_ratio"): 1.1e-3,
+    ("actuator", "max_hinge_moment"): 1e-4,
+}
+SCALED_PAPER_CASES = ["asm.toml", "gsm.toml", "asm_control.toml", "gsm_control.toml"]
+
+
+def _assert_settings_close(new, old, path=()):
+    if isinstance(old, dict):
+        assert new.keys() == old.keys(), path
+        for key in old:
+            _assert_settings_close(new[key], old[key], (*path, key))
+    elif isinstance(old, list):
+        assert len(new) == len(old), path
+        for index, (a, b) in enumerate(zip(new, old, strict=True)):
+            _assert_settings_close(a, b, (*path, index))
+    elif path in ROUNDED:
+        assert new == pytest.approx(old, rel=ROUNDED[path]), path
+    else:
+        assert new == old, path
+
+
+@pytest.mark.parametrize("name", SCALED_PAPER_CASES)
+def test_scaled_paper_cases_resolve_to_the_old_settings(name) -> None:
+    from tests.conftest import FULL_CASES
+
+    new = load_case(PAPER / name)
+    old = load_case(FULL_CASES / name)
+    settings = {k: v for k, v in new.settings.items() if k != "scaling"}
+    _assert_settings_close(settings, old.settings)
+    assert new.settings["scaling"]["kind"] == "similarity"
+
+
+def test_the_papers_models_break_exactly_their_departures() -> None:
+    full_open = load_case(PAPER / "full_scale.toml")
+    full = load_case(PAPER / "full_scale_case_i.toml")
+
+    def broken(full_case, name):
+        rows = compare(full_case, load_case(PAPER / name))
+        return {r.name: r.ratio for r in rows if r.status == BROKEN}
+
+    asm = broken(full_open, "asm.toml")
+    assert asm.keys() == {"section.mass_ratio", "section.damping_ratio"}
+    assert asm["section.mass_ratio"] == pytest.approx(20.241 / 25.6, rel=1e-12)
+    assert asm["section.damping_ratio"] == pytest.approx(1 / 6, rel=1e-12)
+    asm_control = broken(full, "asm_control.toml")
+    assert asm_control.keys() == {
+        "section.mass_ratio",
+        "section.damping_ratio",
+        "actuator.max_rate",  # 360 against 540 deg/s
+        "actuator.max_hinge_moment",  # per m b² ω_α²: the similar limit with μ = 20.241
+    }
+    assert asm_control["actuator.max_rate"] == pytest.approx(2 / 3, rel=1e-12)
+    # H_max/(m b² ω_α²) with m ∝ μ: 25.6/20.241 (docs/validation/presente2001-control.md §6)
+    assert asm_control["actuator.max_hinge_moment"] == pytest.approx(25.6 / 20.241, rel=1e-12)
+    assert broken(full_open, "gsm.toml").keys() == {"flow.speed_of_sound"}
+    assert broken(full, "gsm_control.toml").keys() == {
+        "flow.speed_of_sound",
+        "actuator.max_hinge_moment",
+    }
+    assert not broken(full, "asm_similar_control.toml")

@@ -187,7 +187,7 @@ __all__ = [
     "LengthOnlyRule",
     "Rule",
     "ScalingError",
-    "factor_exponents",
     "SimilarityRule",
+    "factor_exponents",
     "parse_factor",
 ]

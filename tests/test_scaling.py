@@ -203,6 +203,7 @@ def test_density_as_repeating_variable(full_control) -> None:
 class _StrokeSettings(FlapSettings):
     stroke: float = setting(0.01, description="Actuator stroke.", unit="m", gt=0.0)
     stall_force: float = setting(50.0, description="Stall force per span.", unit="N/m", gt=0.0)
+    response_time: float = setting(0.02, description="Response time.", unit="s", gt=0.0)
 
 
 class _StrokeActuator(FlapActuator):
@@ -248,6 +249,28 @@ def test_a_third_party_providers_settings_join_the_matrix() -> None:
     values = {v.key: v for v in scaled.values}
     assert values["actuator.stroke"].factor == pytest.approx(0.5)
     assert values["actuator.stall_force"].factor == pytest.approx(1.5 * 0.5 * 4.0)
+    assert values["actuator.response_time"].factor == pytest.approx(0.5 / 2.0)  # seconds: n_b/n_V
+    assert groups["actuator.response_time"].expression == "actuator.response_time ω_α"
+
+
+def test_gust_amplitude_and_length_scale(tmp_path) -> None:
+    """A 1−cos gust: w₀/(b ω_α) and L_g/b kept, so w₀ × n_V and L_g × n_b."""
+    from tests.conftest import FULL_CASES
+
+    gust = (
+        '\n[[simulation]]\nname = "gust"\nspeed_ratios = [1.0]\nduration = 50.0\n'
+        'disturbance = { kind = "1-cos", amplitude = "12.5 ft/s", length = "20 m" }\n'
+    )
+    full = tmp_path / "full.toml"
+    full.write_text((FULL_CASES / "full_scale_control.toml").read_text() + gust)
+    scaling = 'kind = "similarity"\nlength = 0.5\nvelocity = 2.0\ndensity = 1.5'
+    model = load_case(_model(tmp_path, full, scaling))
+    simulation = model.settings["simulation"][-1]["disturbance"]
+    assert simulation["amplitude"] == pytest.approx(12.5 * 0.3048 * 2.0, rel=1e-14)
+    assert simulation["length"] == pytest.approx(20 * 0.5, rel=1e-14)
+    rows = {r.name: r for r in compare(load_case(full), model)}
+    assert rows["simulation.gust.disturbance.amplitude"].status == KEPT
+    assert rows["simulation.gust.disturbance.length"].expression == "L_g[gust]/b"
 
 
 def test_a_unit_the_matrix_cannot_carry_names_the_plugin_and_key() -> None:
@@ -484,6 +507,23 @@ def test_scale_bad_options_are_usage_errors(tmp_path, capsys, options, message) 
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
+def test_scaling_without_extends_is_refused(tmp_path, capsys) -> None:
+    from tests.conftest import FULL_CASES
+
+    path = tmp_path / "alone.toml"
+    text = (FULL_CASES / "full_scale.toml").read_text()
+    path.write_text(text + '\n[scaling]\nkind = "similarity"\nlength = "1:6"\n')
+    line = len(text.splitlines()) + 2
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 2
+    assert f"{path}:{line}: [scaling] a [scaling] table scales the case its file extends" in err
+    # nor in the root of a chain: it would be silently ignored
+    child = tmp_path / "child.toml"
+    child.write_text('schema = 1\nextends = "alone.toml"\n\n[case]\nname = "c"\n')
+    code, _, err = _cli(["check", str(child)], capsys)
+    assert code == 2 and "extends none" in err
+
+
 @pytest.mark.parametrize(
     ("scaling", "line", "message"),
     [
@@ -573,3 +613,14 @@ def test_the_papers_models_break_exactly_their_departures() -> None:
         "actuator.max_hinge_moment",
     }
     assert not broken(full, "asm_similar_control.toml")
+
+
+def test_scaling_doc_is_up_to_date() -> None:
+    from aeroscale.scaling.reference import update
+    from tests.conftest import ROOT
+
+    text = (ROOT / "docs" / "scaling.md").read_text(encoding="utf-8")
+    assert update(text) == text, (
+        "docs/scaling.md is stale: run `python -m aeroscale.scaling.reference docs/scaling.md`"
+    )
+    assert text.count("<!-- BEGIN generated:") == 2

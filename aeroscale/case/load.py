@@ -98,7 +98,11 @@ def _transforms(registry: Registry) -> tuple[Transform, ...]:
 
 
 def _validate(composition: Composition, registry: Registry, path: Path | None) -> Case:
+    from aeroscale.scaling.transform import unapplied_scaling
+
     collector = ProblemCollector.for_composition(composition)
+    for message, hint in unapplied_scaling(composition):
+        collector.add(message, ("scaling",), (), hint)
     return _resolve(composition, collector, registry, path)
 
 

@@ -320,6 +320,11 @@ def _order(item: tuple[str, Fraction]) -> tuple[int, str]:
     return (rank, key)
 
 
+def symbol(key: str) -> str:
+    """The symbol of a key in expressions (the paper's notation, else the key itself)."""
+    return _symbol(key)
+
+
 def _symbol(key: str) -> str:
     if key in SYMBOLS:
         return SYMBOLS[key]
@@ -375,4 +380,5 @@ __all__ = [
     "dimensional_groups",
     "output_groups",
     "pi_groups",
+    "symbol",
 ]

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from fractions import Fraction
 
 from aeroscale.scaling.dimensions import Dimension, Quantity
-from aeroscale.scaling.groups import SYMBOLS
+from aeroscale.scaling.groups import symbol
 from aeroscale.scaling.ledger import LedgerRow
 from aeroscale.scaling.rules import Factors, factor_exponents
 
@@ -19,9 +19,9 @@ _SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 def factor_text(dimension: Dimension) -> str:
     """The factor of a quantity of that dimension, e.g. ``"n_ρ n_b² n_V²"`` (``"1"``)."""
     parts = []
-    for symbol, exponent in zip(("n_ρ", "n_b", "n_V"), factor_exponents(dimension), strict=True):
+    for name, exponent in zip(("n_ρ", "n_b", "n_V"), factor_exponents(dimension), strict=True):
         if exponent:
-            parts.append(symbol + _exponent(exponent))
+            parts.append(name + _exponent(exponent))
     return " ".join(parts) or "1"
 
 
@@ -46,7 +46,7 @@ def rule_table(quantities: Sequence[Quantity], examples: dict[str, Factors]) -> 
         seen.add(key)
         cells = [
             f"`{key}`",
-            SYMBOLS.get(q.key, ""),
+            _short_symbol(q.key),
             f"`{q.unit}`",
             str(q.dimension),
             factor_text(q.dimension),
@@ -54,6 +54,12 @@ def rule_table(quantities: Sequence[Quantity], examples: dict[str, Factors]) -> 
         ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _short_symbol(key: str) -> str:
+    """The symbol without a simulation's name; empty when a key has none of its own."""
+    text = symbol(key)
+    return "" if text == key else text.split("[")[0]
 
 
 def _generic(key: str) -> str:

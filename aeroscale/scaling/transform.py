@@ -116,4 +116,22 @@ def apply_scaling(
     return Composition(document, origins, composition.chain)
 
 
-__all__ = ["apply_scaling", "scaling_transform"]
+def unapplied_scaling(composition: Composition) -> list[tuple[str, str]]:
+    """A ``[scaling]`` table in the root file of a chain has no case to scale (it is applied
+    to the bases of the file that holds it): (message, hint) of that problem, if any."""
+    if SCALING not in composition.document or not composition.chain:
+        return []
+    origin = composition.origins.get((SCALING,))
+    root = composition.chain[-1]
+    if len(composition.chain) == 1 or (origin is not None and origin.file == root):
+        return [
+            (
+                "a [scaling] table scales the case its file extends, and this file extends none",
+                'add extends = "full_scale.toml" (the case to scale) to this file, or write the '
+                "model with `aeroscale scale FULL.toml --length 1:6 -o MODEL.toml`",
+            )
+        ]
+    return []
+
+
+__all__ = ["apply_scaling", "scaling_transform", "unapplied_scaling"]

@@ -15,6 +15,8 @@ from typing import ClassVar
 import numpy as np
 import pytest
 from aeroscale_actuators.flap import FlapActuator, FlapSettings
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from aeroscale.case.load import load_case, load_case_text
 from aeroscale.cli import main
@@ -624,3 +626,24 @@ def test_scaling_doc_is_up_to_date() -> None:
         "docs/scaling.md is stale: run `python -m aeroscale.scaling.reference docs/scaling.md`"
     )
     assert text.count("<!-- BEGIN generated:") == 2
+
+
+_LOG_FACTOR = st.floats(min_value=-2.0, max_value=2.0, allow_nan=False)
+
+
+@settings(derandomize=True, database=None, deadline=None, max_examples=40)
+@given(log_b=_LOG_FACTOR, log_v=_LOG_FACTOR, log_rho=_LOG_FACTOR)
+def test_any_factors_keep_every_group(pzt_case, log_b, log_v, log_rho) -> None:
+    """Factors from 10⁻² to 10²: the derived document keeps every modelled group to round-off
+    (a few ulps per factor: 1e-13 relative) and its inferred factors are the ones given."""
+    from aeroscale.scaling.derive import resolve_document
+
+    factors = Factors(10**log_b, 10**log_v, 10**log_rho)
+    model = resolve_document(scaled_document(pzt_case, factors).document)
+    inferred = infer_factors(pzt_case, model)
+    for name in ("length", "velocity", "density"):
+        assert getattr(inferred, name) == pytest.approx(getattr(factors, name), rel=1e-13)
+    for row in compare(pzt_case, model):
+        if row.status != NOT_MODELLED:
+            assert row.status == KEPT, row
+            assert row.ratio is None or abs(row.ratio - 1) < 1e-13, row

@@ -14,11 +14,16 @@ model; it breaks the ζ group whenever the frequency changes
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from aeroscale.scaling.dimensions import TIME, dimension_of, document_settings, table_models
+from aeroscale.scaling.dimensions import (
+    TIME,
+    dimension_of,
+    document_settings,
+    is_number,
+    table_models,
+)
 from aeroscale.scaling.rules import Factors, Rule, SimilarityRule
 
 if TYPE_CHECKING:
@@ -85,7 +90,7 @@ def scaled_document(
     document = copy.deepcopy(case.settings)
     values: list[ScaledValue] = []
     for item in document_settings(case.settings, table_models(case)):
-        if item.unit is None or not _is_number(item.value):
+        if item.unit is None or not is_number(item.value):
             continue
         factor = rule.factor(item.key, dimension_of(item.unit))
         if factor == 1.0:
@@ -206,10 +211,6 @@ def _set(document: dict[str, Any], path: tuple[str | int, ...], value: float) ->
     for part in path[:-1]:
         node = node[part]
     node[path[-1]] = value
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 
 __all__ = [

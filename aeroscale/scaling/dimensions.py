@@ -278,7 +278,7 @@ def case_quantities(case: Case) -> list[Quantity]:
     out: list[Quantity] = []
     problems: list[Problem] = []
     for item in document_settings(case.settings, table_models(case)):
-        if item.unit is None or not _is_number(item.value):
+        if item.unit is None or not is_number(item.value):
             continue
         try:
             dimension = dimension_of(item.unit)
@@ -302,7 +302,8 @@ def case_quantities(case: Case) -> list[Quantity]:
     return out
 
 
-def _is_number(value: Any) -> bool:
+def is_number(value: Any) -> bool:
+    """A finite int or float (not a bool): a value that scales."""
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 
@@ -335,5 +336,6 @@ __all__ = [
     "case_quantities",
     "dimension_of",
     "document_settings",
+    "is_number",
     "table_models",
 ]

@@ -351,7 +351,8 @@ _SIMULATION_SYMBOLS = {
 _SUPERSCRIPTS = str.maketrans("0123456789-/", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻ᐟ")
 
 
-def _power(symbol: str, exponent: Fraction) -> str:
+def power_text(symbol: str, exponent: Fraction) -> str:
+    """``b²``, ``n_V⁻¹``, ``b^(1/2)``: a symbol to an exact power."""
     if exponent == 1:
         return symbol
     if exponent.denominator == 1:
@@ -363,10 +364,10 @@ def _expression(exponents: Sequence[tuple[str, Fraction]]) -> str:
     """``q/(m b² ω_α²)``-style text of a product of powers."""
     numerator = [(k, e) for k, e in exponents if e > 0]
     denominator = sorted(((k, -e) for k, e in exponents if e < 0), key=_order)
-    top = " ".join(_power(_symbol(k), e) for k, e in numerator) or "1"
+    top = " ".join(power_text(_symbol(k), e) for k, e in numerator) or "1"
     if not denominator:
         return top
-    bottom = " ".join(_power(_symbol(k), e) for k, e in denominator)
+    bottom = " ".join(power_text(_symbol(k), e) for k, e in denominator)
     return f"{top}/({bottom})" if len(denominator) > 1 else f"{top}/{bottom}"
 
 
@@ -380,5 +381,6 @@ __all__ = [
     "dimensional_groups",
     "output_groups",
     "pi_groups",
+    "power_text",
     "symbol",
 ]

@@ -6,14 +6,11 @@ Consumes the data of :mod:`aeroscale.scaling.groups`, ``rules`` and ``ledger``; 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from fractions import Fraction
 
 from aeroscale.scaling.dimensions import Dimension, Quantity
-from aeroscale.scaling.groups import symbol
+from aeroscale.scaling.groups import power_text, symbol
 from aeroscale.scaling.ledger import LedgerRow
 from aeroscale.scaling.rules import Factors, factor_exponents
-
-_SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 
 
 def factor_text(dimension: Dimension) -> str:
@@ -21,16 +18,8 @@ def factor_text(dimension: Dimension) -> str:
     parts = []
     for name, exponent in zip(("n_ρ", "n_b", "n_V"), factor_exponents(dimension), strict=True):
         if exponent:
-            parts.append(name + _exponent(exponent))
+            parts.append(power_text(name, exponent))
     return " ".join(parts) or "1"
-
-
-def _exponent(exponent: Fraction) -> str:
-    if exponent == 1:
-        return ""
-    if exponent.denominator == 1:
-        return str(exponent.numerator).translate(_SUPERSCRIPTS)
-    return f"^({exponent})"
 
 
 def rule_table(quantities: Sequence[Quantity], examples: dict[str, Factors]) -> str:

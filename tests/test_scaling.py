@@ -421,6 +421,19 @@ def test_restore_puts_one_group_back(tmp_path) -> None:
         restore(full, model, "reynolds_number")
 
 
+def test_restore_the_mach_group_gives_the_flow_explicitly() -> None:
+    """The GSM flies in sea-level air: restoring a_∞/(b ω_α) gives its flow as explicit
+    values (the atmosphere goes), a = 340.294/6, and leaves the hinge-moment group broken."""
+    full = load_case(PAPER / "full_scale_case_i.toml")
+    path = PAPER / "gsm_control.toml"
+    modifiers = restore(full, load_case(path), "flow.speed_of_sound")
+    fixed = load_case(path, modifiers=modifiers)
+    assert fixed.scales.speed_of_sound == pytest.approx(340.294 / 6, rel=1e-14)
+    assert fixed.scales.density == 1.225
+    broken = {r.name for r in compare(full, fixed) if r.status == BROKEN}
+    assert broken == {"actuator.max_hinge_moment"}
+
+
 def test_one_case_ledger(full_control) -> None:
     rows = {r.name: r for r in ledger(full_control)}
     assert rows["section.mass_ratio"].full == pytest.approx(25.6)

@@ -16,7 +16,7 @@ A *transform* is a callable ``(Composition, Layer) -> Composition`` run before a
 own tables merge, with the composition of its bases: the place where a step that derives values
 from the base (e.g. a ``[scaling]`` table producing a scaled model) goes, so that the derived
 file's explicit values still override what it derived. :func:`compose` takes them as
-``transforms=``; none is built in yet.
+``transforms=``; the loader passes the ``[scaling]`` step (``aeroscale.scaling.transform``).
 
 Merge rules (documented for users in ``docs/case-files.md``):
 

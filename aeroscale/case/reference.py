@@ -90,7 +90,14 @@ def reference_markdown(registry: Registry) -> str:
 def _presets(registry: Registry) -> list[str]:
     """The ``preset = ...`` choices of ``[scaling]`` (providers of ``scaling-preset``)."""
     presets = [r for r in registry.registrations() if r.provider.section == "scaling-preset"]
-    lines = ["Presets (`preset = ...`; see docs/scaling.md):", ""]
+    lines = [
+        "A `[scaling]` table belongs in a case that `extends` the full-scale case: every "
+        "dimensional input of its bases is scaled before the file's own tables apply, so "
+        "explicit values are departures from similarity (docs/scaling.md §3.2).",
+        "",
+        "Presets (`preset = ...`):",
+        "",
+    ]
     lines += ["| preset | plugin | what it does |", "|---|---|---|"]
     lines += [f"| `{r.provider.kind}` | `{r.plugin}` | {r.provider.summary} |" for r in presets]
     return [*lines, ""]

@@ -22,7 +22,7 @@ from aeroscale.case.load import load_case, load_case_text
 from aeroscale.cli import main
 from aeroscale.errors import CaseError
 from aeroscale.plugins import build_registry
-from aeroscale.providers import Provider
+from aeroscale.providers import Provider, ScalingPresetProvider
 from aeroscale.scaling.derive import scaled_document
 from aeroscale.scaling.dimensions import (
     Dimension,
@@ -660,3 +660,61 @@ def test_any_factors_keep_every_group(pzt_case, log_b, log_v, log_rho) -> None:
         if row.status != NOT_MODELLED:
             assert row.status == KEPT, row
             assert row.ratio is None or abs(row.ratio - 1) < 1e-13, row
+
+
+# --- more bad input --------------------------------------------------------------------------
+
+
+class _OddSettings(FlapSettings):
+    wobble: float = setting(1.0, description="A unit pint does not know.", unit="blorps")
+
+
+class _OddActuator(FlapActuator):
+    kind: ClassVar[str] = "odd-flap"
+    summary: ClassVar[str] = "test only"
+    Settings: ClassVar[type[Settings]] = _OddSettings
+
+
+def test_an_unknown_unit_names_the_plugin_and_key() -> None:
+    registry = _third_party_registry(_OddActuator)
+    case = load_case_text(_with_actuator("odd-flap"), "odd.toml", registry=registry)
+    with pytest.raises(CaseError, match=r"\[actuator\] wobble: unit 'blorps' is not a unit pint"):
+        case_quantities(case)
+
+
+class _BrokenPreset(ScalingPresetProvider):
+    kind: ClassVar[str] = "broken"
+    summary: ClassVar[str] = "test only"
+
+    def rule(self, request):
+        raise ZeroDivisionError("oops")
+
+
+def test_a_failing_preset_is_a_plugin_error(tmp_path) -> None:
+    from aeroscale.errors import PluginError
+
+    registry = _third_party_registry(_BrokenPreset)
+    path = _model(tmp_path, FULL_CONTROL, 'kind = "similarity"\npreset = "broken"\nlength = 0.5')
+    with pytest.raises(PluginError, match="preset 'broken' of plugin 'test-plugin' failed"):
+        load_case(path, registry)
+
+
+def test_scaling_that_is_not_a_table(tmp_path, capsys) -> None:
+    path = tmp_path / "m.toml"
+    path.write_text(f'schema = 1\nextends = "{FULL_CONTROL.as_posix()}"\nscaling = 3\n')
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 2 and f"{path}:3: scaling: expected a table" in err, err
+
+
+def test_restore_refuses_a_reference_quantity(full_control) -> None:
+    with pytest.raises(ValueError, match=r"no group 'section\.semichord'"):
+        restore(full_control, full_control, "section.semichord")
+
+
+@pytest.mark.parametrize("where", ["folder", "missing-parent"])
+def test_scale_output_must_be_a_file_in_an_existing_folder(tmp_path, capsys, where) -> None:
+    out = tmp_path if where == "folder" else tmp_path / "no" / "model.toml"
+    argv = ["scale", str(FULL_CONTROL), "--length", "1:6", "-o", str(out)]
+    code, _, err = _cli(argv, capsys)
+    assert code == 4 and "Traceback" not in err, err
+    assert ("is a folder" if where == "folder" else "does not exist") in err

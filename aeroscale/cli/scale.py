@@ -28,12 +28,12 @@ def scale_command(
     from aeroscale.scaling.rules import ScalingError, parse_factor
     from aeroscale.scaling.settings import SimilaritySettings, scaling_rule
 
+    if output.is_dir():
+        raise UsageError(f"-o {output}: is a folder; name the model's .toml file")
     if output.exists() and not force:
         raise UsageError(
             f"-o {output}: the file exists and is not replaced (add --force to replace it)"
         )
-    if output.exists() and output.is_dir():
-        raise UsageError(f"-o {output}: is a folder; name the model's .toml file")
     if not output.parent.is_dir():
         raise UsageError(f"-o {output}: the folder {output.parent} does not exist")
     if damping not in DAMPING_CHOICES:

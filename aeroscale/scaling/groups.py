@@ -114,7 +114,7 @@ OUTPUTS = {
 
 #: Not-modelled groups: name → expression.
 NOT_MODELLED = {
-    "reynolds_number": "ρ V (2b)/μ_air",
+    "reynolds_number": "ρ V (2b)/η",  # η: the gas's dynamic viscosity
     "froude_number": "V²/(g b)",
     "ratio_of_specific_heats": "γ = c_p/c_v",
 }

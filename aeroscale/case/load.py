@@ -62,7 +62,7 @@ def load_case(
     PluginError
         If a requested kind is claimed by two plugins.
     """
-    return _validate(compose(path, modifiers), registry, Path(path))
+    return validate_composition(compose(path, modifiers), registry, Path(path))
 
 
 def load_case_text(
@@ -75,10 +75,19 @@ def load_case_text(
 ) -> Case:
     """Validate case-file source text (see :func:`load_case`); ``extends`` is relative to
     ``path``'s folder (the working folder without one)."""
-    return _validate(compose_text(text, label, path, modifiers), registry, path)
+    return validate_composition(compose_text(text, label, path, modifiers), registry, path)
 
 
-def _validate(composition: Composition, registry: Registry | None, path: Path | None) -> Case:
+def validate_composition(
+    composition: Composition, registry: Registry | None = None, path: Path | None = None
+) -> Case:
+    """Validate a composed document (:mod:`aeroscale.case.compose`) into a :class:`Case`.
+
+    For many variants of one case, read its chain once and compose each variant::
+
+        layers = read_chain(parse_layer(read_text(path, label), label, path))
+        case = validate_composition(compose_layers(layers, modifiers), registry, path)
+    """
     if registry is None:
         from aeroscale.plugins import default_registry
 

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from typing import Any
 
+from aeroscale.case.compose import KeyPath
 from aeroscale.case.model import Case
 
 
@@ -22,26 +24,32 @@ def _value(value: Any) -> str:
     return json.dumps(str(value))
 
 
-def dumps(document: dict[str, Any]) -> str:
-    """A small TOML writer for plain nested data (tables, arrays of tables, scalars, lists)."""
+def dumps(document: dict[str, Any], comment: Callable[[KeyPath], str | None] | None = None) -> str:
+    """A small TOML writer for plain nested data (tables, arrays of tables, scalars, lists).
+
+    ``comment``, if given, is asked for each value's key path and its answer (if any) is
+    written after the value as a ``#`` comment.
+    """
     lines: list[str] = []
 
-    def table(name: str, data: dict[str, Any], header: str) -> None:
+    def table(name: str, path: KeyPath, data: dict[str, Any], header: str) -> None:
         scalars = {k: v for k, v in data.items() if not _is_table(v) and not _is_table_array(v)}
         if header:
             lines.append("")
             lines.append(header)
         for key, value in scalars.items():
-            lines.append(f"{key} = {_value(value)}")
+            line = f"{key} = {_value(value)}"
+            note = comment((*path, key)) if comment is not None else None
+            lines.append(f"{line}  # {note}" if note else line)
         for key, value in data.items():
             child = f"{name}.{key}" if name else key
             if _is_table(value):
-                table(child, value, f"[{child}]")
+                table(child, (*path, key), value, f"[{child}]")
             elif _is_table_array(value):
-                for item in value:
-                    table(child, item, f"[[{child}]]")
+                for index, item in enumerate(value):
+                    table(child, (*path, key, index), item, f"[[{child}]]")
 
-    table("", document, "")
+    table("", (), document, "")
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
@@ -51,6 +59,28 @@ def _is_table(value: Any) -> bool:
 
 def _is_table_array(value: Any) -> bool:
     return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
+
+
+def origin_of(case: Case, path: KeyPath) -> str:
+    """Where the resolved value at ``path`` came from: ``file:line``, the option, or why none."""
+    origin = case.origins.get(path)
+    if origin is not None:
+        return origin.format()
+    if path[:1] == ("flow",) and path[1:] in (("density",), ("speed_of_sound",)):
+        for source in (("flow", "altitude"), ("flow", "atmosphere")):
+            if source in case.origins:
+                return f"from {'.'.join(map(str, source))} at {case.origins[source].format()}"
+        return "default (ISA sea level)"
+    return "default"
+
+
+def render_origins(case: Case) -> str:
+    """The resolved case with, after each value, the file:line (or option) that set it."""
+    header = [
+        f"# resolved case {case.name!r}, each value with where it was set",
+        "# files, the named one first: " + ", ".join(case.chain),
+    ]
+    return "\n".join(header) + "\n" + dumps(case.settings, lambda path: origin_of(case, path))
 
 
 def render_resolved(case: Case) -> str:

@@ -36,17 +36,45 @@ def _main(
 
 
 CaseArgument = Annotated[Path, typer.Argument(help="The case file (TOML).", show_default=False)]
+CasesArgument = Annotated[
+    list[Path],
+    typer.Argument(
+        help="Case files (TOML); shell globs such as 'cases/*.toml' are expanded.",
+        show_default=False,
+    ),
+]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        metavar="KEY=VALUE",
+        help="Modify every case after its extends chain; VALUE is TOML "
+        """(--set section.mass_ratio=20 --set 'section.semichord="0.5 m"'). Repeatable.""",
+        show_default=False,
+    ),
+]
 
 
 @app.command()
 def run(
-    case: CaseArgument,
+    cases: CasesArgument,
     output: Annotated[
         Path | None,
-        typer.Option("--output", "-o", help="Output folder (default: runs/<case file stem>)."),
+        typer.Option(
+            "--output",
+            "-o",
+            help="Output folder (default: runs/<case file stem>); with several cases, the "
+            "parent folder of one <case file stem> folder each.",
+        ),
     ] = None,
+    settings: SetOption = None,
     json_only: Annotated[
-        bool, typer.Option("--json", help="Print the results document on stdout, nothing else.")
+        bool,
+        typer.Option(
+            "--json",
+            help="Print the results document on stdout, nothing else (several cases: a JSON "
+            "array, one entry per case).",
+        ),
     ] = False,
     record: Annotated[
         bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
@@ -55,18 +83,30 @@ def run(
         bool, typer.Option("--figures", help="Also write static PNG figures (matplotlib).")
     ] = False,
 ) -> None:
-    """Run a case: stability, control and simulations; write results.json and a recording."""
+    """Run cases: stability, control and simulations; write results.json and a recording.
+
+    Each case runs even if another fails; the exit code is the worst of them.
+    """
     from aeroscale.cli.run import run_command
 
-    run_command(case, output, json_only, record, figures)
+    raise typer.Exit(run_command(cases, output, json_only, record, figures, settings))
 
 
 @app.command()
-def check(case: CaseArgument) -> None:
-    """Validate a case and print it resolved (units normalised, defaults filled, providers)."""
+def check(
+    cases: CasesArgument,
+    settings: SetOption = None,
+    origins: Annotated[
+        bool,
+        typer.Option(
+            "--origins", help="Print each value with the file:line (or --set) that set it."
+        ),
+    ] = False,
+) -> None:
+    """Validate cases and print each resolved (units normalised, defaults filled, providers)."""
     from aeroscale.cli.check import check_command
 
-    check_command(case)
+    raise typer.Exit(check_command(cases, settings, origins))
 
 
 @app.command()

@@ -1,12 +1,16 @@
-"""``aeroscale run``: validate, analyse, write outputs, print a summary."""
+"""``aeroscale run``: validate, analyse, write outputs, print a summary — for each case named."""
 
 from __future__ import annotations
 
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
+from aeroscale.case.compose import Modifier
 from aeroscale.case.load import load_case
+from aeroscale.cli import each_case, error_json
+from aeroscale.cli.cases import expand_cases, modifiers, output_folders
 from aeroscale.engine import run
 from aeroscale.output import check_output_folder, summary, write_outputs
 from aeroscale.plugins import default_registry
@@ -16,10 +20,48 @@ FIGURES = "figures"
 
 
 def run_command(
-    path: Path, output: Path | None, json_only: bool, record: bool, figures: bool = False
-) -> None:
-    folder = output if output is not None else Path("runs") / path.stem
-    case = load_case(path)
+    arguments: list[Path],
+    output: Path | None,
+    json_only: bool,
+    record: bool,
+    figures: bool = False,
+    settings: list[str] | None = None,
+) -> int:
+    paths = expand_cases(arguments)
+    changes = modifiers(settings)
+    folders = dict(zip(paths, output_folders(paths, output), strict=True))
+    several = len(paths) > 1
+
+    def one(path: Path) -> dict[str, Any]:
+        if several and not json_only:
+            print(f"==> {path} <==")
+        return run_case(path, folders[path], changes, json_only, record, figures)
+
+    outcomes, code = each_case(paths, one)
+    if json_only:
+        if several:
+            # several cases: one JSON array, in the order named; a failed case is an object
+            # with its file and error, so the array always has one entry per case
+            documents = [
+                o.value if o.error is None else {"file": str(o.path), "error": error_json(o.error)}
+                for o in outcomes
+            ]
+            print(json.dumps(documents, indent=2))
+        elif outcomes[0].error is None:
+            print(json.dumps(outcomes[0].value, indent=2))
+    return code
+
+
+def run_case(
+    path: Path,
+    folder: Path,
+    changes: list[Modifier],
+    json_only: bool,
+    record: bool,
+    figures: bool,
+) -> dict[str, Any]:
+    """Run one case into ``folder``; returns its results document."""
+    case = load_case(path, modifiers=changes)
     check_output_folder(folder)  # before the analysis, not after it
     results = run(case)
     recorders: list[RecorderProvider] = []
@@ -33,8 +75,8 @@ def run_command(
             assert isinstance(recorder, RecorderProvider)
             recorders.append(recorder)
     written = write_outputs(case, results, folder, recorders)
-    if json_only:
-        print(json.dumps(results.to_json(), indent=2))
-        return
-    print(summary(results, case))
-    print("written: " + ", ".join(str(p) for p in written.values()), file=sys.stdout)
+    document: dict[str, Any] = results.to_json()
+    if not json_only:
+        print(summary(results, case))
+        print("written: " + ", ".join(str(p) for p in written.values()), file=sys.stdout)
+    return document

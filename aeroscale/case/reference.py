@@ -26,6 +26,77 @@ before anything runs (exit code 2).
 
 Provider tables name a `kind`; the keys of each kind are listed under it. `aeroscale schema`
 prints the same information as a JSON Schema, including installed third-party plugins.
+
+## Composition: `extends`
+
+A case may extend another and state only what differs, as a Modelica model extends another:
+
+```toml
+schema = 1
+extends = "full_scale.toml"     # relative to this file's folder; the base may extend another
+
+[case]
+name = "presente2001-gsm"
+
+[section]
+semichord = "5.8333 in"         # everything else is the base's
+```
+
+- **Deep merge.** The derived file's tables merge into the base's key by key, to any depth. A
+  scalar or an array replaces the base's value. An array of tables replaces the base's whole
+  array: a derived file that writes `[[simulation]]` has exactly the simulations it writes
+  (none of the base's are kept or merged by position).
+- **Redeclare.** A provider table (`[aerodynamics]`, `[approximation]`, `[actuator]`,
+  `[controller]`, `[observer]`, `[scaling]`) whose `kind` differs from the base's (or from the
+  default kind) drops all of the base's settings of that table: e.g. `[aerodynamics] kind =
+  "theodorsen"` over a `dlm` base keeps none of the `dlm` keys. A table without `kind` merges
+  into the base's provider.
+- **Alternatives switch.** Some keys stand in for one another: `[section]` `mass_ratio` or
+  `mass_per_span`; `[flow]` `atmosphere` (+ `altitude`) or `density` + `speed_of_sound`. When a
+  derived file sets one of them, the alternatives it inherited are dropped, so a derived file
+  can switch (in one file, giving both is still an error).
+- **Per file.** `schema` and `extends` are not inherited: every file of a chain declares
+  `schema = 1`. A table cannot be removed by a derived file.
+- **Refused chains** (exit 2, naming every file of the chain): a file that extends itself, a
+  cycle, a base that is missing, a folder, not TOML, or not a case file of this schema.
+- **Where problems are reported.** Every problem names the file and line that *wrote* the
+  offending value; an inherited one ends with `(inherited via derived.toml)`, the files that
+  pulled it in, nearest first. `aeroscale check CASE --origins` prints every resolved value
+  with its `file:line` (or `--set` option, or `default`). The resolved case (`aeroscale check`
+  and `case.resolved.toml` in the output folder) is the whole merged case; its header names the
+  files it was composed from.
+
+## Command-line modifiers: `--set`
+
+`aeroscale run CASE --set KEY=VALUE` and `aeroscale check CASE --set KEY=VALUE` (repeatable)
+modify every case named after its whole `extends` chain: they are its most derived layer, with
+the same merge rules. `KEY` is a dotted key (`section.pitch.frequency`; a whole number indexes an
+array of tables: `simulation.0.duration`); `VALUE` is TOML, so units work as in files:
+`--set section.mass_ratio=20 --set 'section.semichord="0.5 m"'`. A bare word is not taken as a
+string (`--set flow.atmosphere=isa` is refused with the quoted form as a hint, exit 4). A
+problem caused by a `--set` (an unknown key, with did-you-mean; a wrong type or unit) names the
+option instead of a file line (exit 2).
+
+## Several cases
+
+`aeroscale run` and `aeroscale check` take several case files, or glob patterns (expanded by
+aeroscale when the shell has not, e.g. when quoted). Each case is run even if another fails;
+the exit code is the highest of the cases' codes. Each case writes `runs/<file stem>/`; with
+`-o DIR` and one case, `DIR` is its output folder, with several cases `DIR/<file stem>/` (two
+cases with the same stem are refused). `--json` with several cases prints one JSON array, one
+entry per case in the order named: its results document, or `{"file": ..., "error":
+{"exit_code": ..., "kind": ..., "messages": [...]}}` for a case that failed.
+
+## Flight conditions
+
+`[flow] atmosphere = "isa"` with `altitude` (geometric, −5 004 m to 81 020 m) takes the density
+and speed of sound of the ICAO standard atmosphere (1993) at that altitude; `"sea-level"` is
+its value at 0 m. `[section] mass_per_span` may be given instead of `mass_ratio` (exactly one of
+the two): μ = m/(π ρ b²) then follows from the flow's density, so
+`aeroscale run wing.toml --set flow.altitude="6 km"` flies the same wing in thinner air (see
+`cases/presente2001/full_scale_isa.toml`). The resolved case gives the density and speed of
+sound and, in its header, the μ (or m) that follows; results' `scales` give both `mass_ratio`
+and `mass_per_span`.
 """
 
 

@@ -29,6 +29,11 @@ def _chain(tmp_path, **files: str):
     return tmp_path
 
 
+def _with(path, *settings: str):
+    """The case at ``path`` loaded with ``--set`` modifiers."""
+    return load_case(path, modifiers=[parse_modifier(text) for text in settings])
+
+
 def _problems(path, modifiers=()):
     with pytest.raises(CaseError) as info:
         load_case(path, modifiers=modifiers)
@@ -285,13 +290,7 @@ def test_set_errors_name_the_option(setting, expected):
 
 def test_set_with_units_and_into_an_array_of_tables():
     path = CASES / "presente2001" / "full_scale_control.toml"
-    case = load_case(
-        path,
-        modifiers=[
-            parse_modifier('section.semichord="0.5 m"'),
-            parse_modifier("simulation.1.duration=50"),
-        ],
-    )
+    case = _with(path, 'section.semichord="0.5 m"', "simulation.1.duration=50")
     assert case.settings["section"]["semichord"] == 0.5
     assert [s["duration"] for s in case.settings["simulation"]] == [200.0, 50.0, 200.0]
     with pytest.raises(CaseError) as info:
@@ -304,13 +303,8 @@ def test_set_with_units_and_into_an_array_of_tables():
 
 def test_later_modifier_wins_and_kind_redeclares():
     path = CASES / "presente2001" / "full_scale.toml"
-    case = load_case(
-        path,
-        modifiers=[
-            parse_modifier("section.mass_ratio=10"),
-            parse_modifier("section.mass_ratio=30"),
-            parse_modifier('aerodynamics.kind="theodorsen"'),
-        ],
+    case = _with(
+        path, "section.mass_ratio=10", "section.mass_ratio=30", 'aerodynamics.kind="theodorsen"'
     )
     assert case.settings["section"]["mass_ratio"] == 30.0
     assert case.settings["aerodynamics"] == {"kind": "theodorsen"}

@@ -121,6 +121,34 @@ def test_schema_and_extends_are_not_inherited(tmp_path):
     ]
 
 
+def test_a_transform_runs_before_each_derived_files_own_tables(tmp_path):
+    from aeroscale.case.compose import Composition, Layer, merge
+
+    seen: list[tuple[str, float]] = []
+
+    def halve_damping(composition: Composition, layer: Layer) -> Composition:
+        """A stand-in for [scaling]: derive a value from the base, before the layer merges."""
+        base = composition.document["section"]["damping_ratio"]
+        seen.append((layer.label.rsplit("/", 1)[-1], base))
+        derived = Layer("<transform>", None, {"section": {"damping_ratio": base / 2}}, {})
+        return merge(composition, derived)
+
+    _chain(
+        tmp_path,
+        base=BASE_TEXT,
+        mid='schema = 1\nextends = "base.toml"\n',
+        top='schema = 1\nextends = "mid.toml"\n\n[section]\nelastic_axis = -0.3\n',
+        explicit='schema = 1\nextends = "mid.toml"\n\n[section]\ndamping_ratio = 0.01\n',
+    )
+    case = load_case(tmp_path / "top.toml", transforms=[halve_damping])
+    assert seen == [("mid.toml", 0.002), ("top.toml", 0.001)]  # base first, once per derived
+    assert case.settings["section"]["damping_ratio"] == 0.0005
+    assert case.settings["section"]["elastic_axis"] == -0.3
+    # the derived file's explicit value overrides what the transform derived
+    explicit = load_case(tmp_path / "explicit.toml", transforms=[halve_damping])
+    assert explicit.settings["section"]["damping_ratio"] == 0.01
+
+
 # ------------------------------------------------------------------------------ origins
 
 
@@ -214,6 +242,13 @@ def test_base_is_not_toml(tmp_path):
     (tmp_path / "notes.txt").write_text("this is = not [toml\n")
     line = _refused(tmp_path, "a", a='schema = 1\nextends = "notes.txt"\n')
     assert line.startswith(f"{tmp_path / 'notes.txt'}:1: TOML syntax error")
+    assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
+
+
+def test_base_is_not_utf8(tmp_path):
+    (tmp_path / "b.toml").write_bytes(b"schema = 1\nname = '\xff'\n")
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "b.toml"\n')
+    assert line.startswith(f"{tmp_path / 'b.toml'}:1: not UTF-8 text")
     assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
 
 

@@ -16,7 +16,7 @@ A *transform* is a callable ``(Composition, Layer) -> Composition`` run before a
 own tables merge, with the composition of its bases: the place where a step that derives values
 from the base (e.g. a ``[scaling]`` table producing a scaled model) goes, so that the derived
 file's explicit values still override what it derived. :func:`compose` takes them as
-``transforms=``; none is built in yet.
+``transforms=``; :func:`aeroscale.case.load.load_case` passes :data:`TRANSFORMS`, empty today.
 
 Merge rules (documented for users in ``docs/case-files.md``):
 
@@ -194,6 +194,11 @@ class Composition:
 
 Transform = Callable[[Composition, Layer], Composition]
 
+#: The transforms :func:`aeroscale.case.load.load_case` runs before each derived file's own
+#: tables merge (see the module docstring). Empty today; the place for a step such as
+#: ``[scaling]`` (issue 8) that derives a file's values from its base.
+TRANSFORMS: tuple[Transform, ...] = ()
+
 
 def locate(
     origins: Mapping[KeyPath, Origin], path: Sequence[str | int], fallback: Origin
@@ -211,16 +216,17 @@ def locate(
 # --------------------------------------------------------------------------------- reading
 
 
-def read_text(path: Path, label: str, *, line: int | None = None) -> str:
-    """The text of a case file; a problem is located at ``label`` (``line`` if given)."""
+def read_text(path: Path, label: str, via: tuple[str, ...] = ()) -> str:
+    """The text of a case file; a problem names ``label`` (and ``via``, for a base)."""
     try:
         return path.read_bytes().decode("utf-8-sig")  # a byte-order mark is not TOML
     except FileNotFoundError:
-        raise CaseError([Problem("no such file", file=label, hint="check the path")]) from None
+        problem = Problem("no such file", file=label, hint="check the path", via=via)
     except UnicodeDecodeError as exc:
-        raise CaseError([Problem(f"not UTF-8 text ({exc.reason})", file=label, line=1)]) from None
+        problem = Problem(f"not UTF-8 text ({exc.reason})", file=label, line=1, via=via)
     except OSError as exc:
-        raise CaseError([Problem(f"cannot read: {exc.strerror}", file=label, line=line)]) from None
+        problem = Problem(f"cannot read: {exc.strerror}", file=label, via=via)
+    raise CaseError([problem])
 
 
 def parse_layer(
@@ -326,7 +332,7 @@ def read_chain(top: Layer) -> list[Layer]:
                 "name a .toml case file",
                 [*chain, label],
             )
-        text = read_text(base_path, label)
+        text = read_text(base_path, label, via)
         layer = parse_layer(text, label, base_path, via)
         problem = schema_problem(layer.document.get("schema"))
         if problem is not None:

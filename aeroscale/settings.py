@@ -215,6 +215,11 @@ def _widen_quantities(node: Any) -> None:
             node["anyOf"] = [{"type": "number", **bounds}, {"type": "string"}]
         elif "unit" in node and node.get("type") == "array":
             node["items"] = {"anyOf": [{"type": "number"}, {"type": "string"}]}
+        elif "unit" in node and isinstance(node.get("anyOf"), list):
+            # an optional quantity (number | None): its number may be a string with units too
+            alternatives = node["anyOf"]
+            if any(a.get("type") in ("number", "integer") for a in alternatives):
+                node["anyOf"] = [*alternatives, {"type": "string"}]
         for value in node.values():
             _widen_quantities(value)
     elif isinstance(node, list):

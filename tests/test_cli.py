@@ -211,8 +211,12 @@ def test_schema_is_json_with_every_table(capsys):
     properties = schema["properties"]
     for table in ("schema", "case", "section", "flow", "stability", "aerodynamics"):
         assert table in properties, table
-    assert set(schema["required"]) >= {"schema", "case", "section", "aerodynamics"}
-    refs = [alt["$ref"] for alt in properties["aerodynamics"]["oneOf"]]
+    # a whole case (no extends) needs these; a file that extends another needs only schema
+    assert schema["if"] == {"not": {"required": ["extends"]}}
+    whole = schema["$defs"][schema["then"]["$ref"].rsplit("/", 1)[1]]
+    assert set(whole["required"]) >= {"schema", "case", "section", "aerodynamics"}
+    assert schema["required"] == ["schema"] and "extends" in properties
+    refs = [alt["$ref"] for alt in whole["properties"]["aerodynamics"]["oneOf"]]
     assert "#/$defs/aerodynamics-theodorsen" in refs
     theodorsen = schema["$defs"]["aerodynamics-theodorsen"]
     assert theodorsen["properties"]["kind"] == {"const": "theodorsen"}

@@ -52,12 +52,45 @@ def case_json_schema(registry: Registry) -> dict[str, Any]:
         *(n for n, (_, req) in CORE_TABLES.items() if req),
         *(n for n, (req, _) in PROVIDER_TABLES.items() if req),
     ]
+    properties["extends"] = {
+        "type": "string",
+        "description": "A base case file, relative to this file; this file's tables modify it.",
+    }
+    full = {"type": "object", "properties": properties, "required": required}
+    # A file that extends another states only differences: every table and key is optional
+    # (a provider table may omit its kind), and the merged case is checked by aeroscale itself.
+    # So the top level is the partial schema, and a file without extends must also be whole.
+    partial_defs = {f"partial-{name}": _partial(schema) for name, schema in defs.items()}
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "aeroscale case file",
         "type": "object",
-        "properties": properties,
-        "required": required,
+        "properties": _partial(properties),
+        "required": ["schema"],
         "additionalProperties": False,
-        "$defs": defs,
+        "if": {"not": {"required": ["extends"]}},
+        "then": {"$ref": "#/$defs/case-file"},
+        "$defs": {**defs, **partial_defs, "case-file": full},
     }
+
+
+def _partial(node: Any) -> Any:
+    """``node`` with nothing required, each ``$ref`` to its partial twin, ``oneOf`` as
+    ``anyOf`` (a partial provider table may match several kinds)."""
+    if isinstance(node, list):
+        return [_partial(item) for item in node]
+    if not isinstance(node, dict):
+        return node
+    out: dict[str, Any] = {}
+    for key, value in node.items():
+        if key == "required" and isinstance(value, list):
+            continue
+        if key == "$ref" and isinstance(value, str) and value.startswith("#/$defs/"):
+            out[key] = "#/$defs/partial-" + value.removeprefix("#/$defs/")
+        elif key == "oneOf":
+            out["anyOf"] = _partial(value)
+        elif key == "properties" and isinstance(value, dict):
+            out[key] = {name: _partial(sub) for name, sub in value.items()}
+        else:
+            out[key] = _partial(value)
+    return out

@@ -1,0 +1,47 @@
+"""The JSON Schema of case files (``aeroscale schema``) accepts every ready case, whole or
+derived with ``extends``, and refuses what aeroscale refuses at the level of single keys."""
+
+from __future__ import annotations
+
+import tomllib
+
+import jsonschema
+import pytest
+
+from aeroscale.case.jsonschema import case_json_schema
+from tests.conftest import CASES, FULL_CASES
+
+FILES = sorted(CASES.rglob("*.toml")) + sorted(FULL_CASES.glob("*.toml"))
+
+
+@pytest.fixture(scope="module")
+def validator(registry):
+    schema = case_json_schema(registry)
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema)
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_every_ready_case_is_valid(validator, path):
+    errors = [e.message for e in validator.iter_errors(tomllib.loads(path.read_text()))]
+    assert errors == []
+
+
+@pytest.mark.parametrize(
+    ("text", "valid"),
+    [
+        # a derived file states only differences: partial tables, a provider table without kind
+        ('schema = 1\nextends = "b.toml"\n[section]\nsemichord = "3 m"\n', True),
+        ('schema = 1\nextends = "b.toml"\n[aerodynamics]\npanels = 20\n', True),
+        ('schema = 1\nextends = "b.toml"\n[flow]\naltitude = "3 km"\n', True),
+        # ... but its keys are still checked
+        ('schema = 1\nextends = "b.toml"\n[section]\nsemichord = true\n', False),
+        ('schema = 1\nextends = "b.toml"\n[aerodynamics]\npanel = 20\n', False),
+        ('schema = 1\nextends = "b.toml"\n[sektion]\nx = 1\n', False),
+        ('extends = "b.toml"\n', False),  # every file declares its schema
+        # a file without extends must be whole
+        ('schema = 1\n[section]\nsemichord = "3 m"\n', False),
+    ],
+)
+def test_derived_files_are_partial_whole_files_are_not(validator, text, valid):
+    assert validator.is_valid(tomllib.loads(text)) is valid

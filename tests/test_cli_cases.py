@@ -195,3 +195,17 @@ def test_resolved_isa_case_reloads(capsys, tmp_path):
     again.write_text(out)
     _, second, _ = _cli(["check", again], capsys)
     assert tomllib.loads(second) == tomllib.loads(out)
+
+
+def test_a_refused_chain_exits_2_with_one_line_per_problem(capsys, tmp_path):
+    (tmp_path / "a.toml").write_text('schema = 1\nextends = "b.toml"\n')
+    (tmp_path / "b.toml").write_text('schema = 1\nextends = "a.toml"\n')
+    code, out, err = _cli(["run", tmp_path / "a.toml", "-o", tmp_path / "out"], capsys)
+    assert code == 2 and out == ""
+    a, b = tmp_path / "a.toml", tmp_path / "b.toml"
+    assert err.splitlines() == [
+        f"{b}:2: extends: extends 'a.toml' makes a cycle (chain: {a} → {b} → {a}) "
+        f"(a case cannot extend itself through other files) (inherited via {a})",
+        "aeroscale: 1 problem in the case; nothing was run",
+    ]
+    assert not (tmp_path / "out").exists()

@@ -287,6 +287,8 @@ def test_parse_modifier():
         ("=3", "--set =3: expected KEY=VALUE"),
         ("section..x=3", "is not a dotted key"),
         ("section.x=", "no value after '='"),
+        ('extends="other.toml"', "extends belongs to each case file and cannot be set"),
+        ("schema=1", "schema belongs to each case file and cannot be set"),
         (
             "flow.atmosphere=isa",
             "--set flow.atmosphere=isa: the value is not TOML (a string goes in quotes: "

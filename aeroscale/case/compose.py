@@ -133,6 +133,8 @@ def parse_modifier(text: str, option: str = "--set") -> Modifier:
             f"{shown}: {key!r} is not a dotted key (letters, digits, '_' and '-' between dots, "
             "e.g. section.pitch.frequency)"
         )
+    if parts[0] in ("schema", "extends"):
+        raise UsageError(f"{shown}: {parts[0]} belongs to each case file and cannot be set")
     raw = raw.strip()
     if not raw:
         raise UsageError(f"{shown}: no value after '=' (the value is TOML, e.g. {key}=20)")

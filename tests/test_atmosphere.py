@@ -74,7 +74,7 @@ def test_altitude_with_units():
         ),
         (['flow.atmosphere="sea-level"'], '[flow] altitude needs atmosphere = "isa"'),
         (  # in one layer, both groups: refused (across layers the later one switches)
-            ["flow.density=1.0", 'flow.atmosphere="isa"'],
+            ['flow={ density = 1.0, atmosphere = "isa", altitude = 0 }'],
             "[flow] give either atmosphere or density/speed_of_sound",
         ),
     ],

@@ -338,6 +338,24 @@ def test_set_with_units_and_into_an_array_of_tables():
     )
 
 
+def test_modifiers_apply_in_order():
+    path = CASES / "presente2001" / "full_scale_control.toml"
+    replaced = (
+        '[{ name = "x", disturbance = { kind = "pitch-step", value = 0.01 }, '
+        "speed_ratios = [1.0], duration = 9.0 }]"
+    )
+    case = _with(path, f"simulation={replaced}", "simulation.0.duration=5")
+    assert [(s["name"], s["duration"]) for s in case.settings["simulation"]] == [("x", 5.0)]
+    # alternatives switch between modifiers as between files
+    isa = _with(
+        CASES / "presente2001" / "full_scale.toml",
+        "flow.density=1.0",
+        'flow.atmosphere="isa"',
+        "flow.altitude=0",
+    )
+    assert isa.scales.density == pytest.approx(1.225, rel=1e-6)
+
+
 def test_later_modifier_wins_and_kind_redeclares():
     path = CASES / "presente2001" / "full_scale.toml"
     case = _with(

@@ -10,7 +10,7 @@ The merge is a pipeline of steps over a :class:`Composition` (document, origins)
       → for each derived file, nearest the base first:
           transforms(composition, derived layer)   # insertion point, see below
           merge(composition, derived layer)        # the derived file's tables
-      → merge(composition, modifiers)              # --set: the most derived layer
+      → merge(composition, modifier), in order     # --set: the most derived layers
 
 A *transform* is a callable ``(Composition, Layer) -> Composition`` run before a derived file's
 own tables merge, with the composition of its bases: the place where a step that derives values
@@ -420,7 +420,11 @@ def _merge_table(
             entries = existing if isinstance(existing, list) else []
             for index, item in value.items():
                 if not 0 <= index < len(entries) or not isinstance(entries[index], dict):
-                    last = f"end at {len(entries) - 1}" if entries else "there is none"
+                    hint = (
+                        f"indexes start at 0 and end at {len(entries) - 1}"
+                        if entries
+                        else f"the case has no [[{key}]] entries to modify"
+                    )
                     raise CaseError(
                         [
                             _problem(
@@ -428,7 +432,7 @@ def _merge_table(
                                 f"there is no entry {index}",
                                 source_origins.get((*child, index)),
                                 child,
-                                f"indexes start at 0 and {last}",
+                                hint,
                             )
                         ]
                     )
@@ -506,8 +510,8 @@ def compose_layers(
         for transform in transforms:
             composition = transform(composition, layer)
         composition = merge(composition, layer)
-    if modifiers:
-        composition = merge(composition, modifier_layer(modifiers))
+    for modifier in modifiers:  # in order: each a layer of its own, a later one wins
+        composition = merge(composition, modifier_layer([modifier]))
     top = layers[0]
     if "schema" in top.document:
         document = {"schema": top.document["schema"], **composition.document}

@@ -55,6 +55,15 @@ def test_isa_case_at_sea_level_is_the_full_scale_case():
     assert isa_case.scales.density == pytest.approx(full.scales.density, rel=1e-7)
 
 
+def test_resolved_settings_change_with_altitude_and_not_with_the_route():
+    # the study's cache key: settings are complete (ρ, a resolved) and deterministic
+    low = load_case(ISA_CASE, modifiers=[parse_modifier("flow.altitude=1000")]).settings
+    again = load_case(ISA_CASE, modifiers=[parse_modifier('flow.altitude="1 km"')]).settings
+    high = load_case(ISA_CASE, modifiers=[parse_modifier("flow.altitude=2000")]).settings
+    assert low == again and list(low) == list(again)
+    assert low != high and low["flow"]["density"] > high["flow"]["density"]
+
+
 def test_altitude_with_units():
     case = load_case(ISA_CASE, modifiers=[parse_modifier('flow.altitude="3 km"')])
     assert case.flow.altitude == 3000.0

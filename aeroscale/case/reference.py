@@ -70,8 +70,9 @@ semichord = "5.8333 in"         # everything else is the base's
 
 `aeroscale run CASE --set KEY=VALUE` and `aeroscale check CASE --set KEY=VALUE` (repeatable)
 modify every case named after its whole `extends` chain: each is a layer of its own, more
-derived than every file, applied in order (a later one wins), with the same merge rules. `KEY` is a dotted key (`section.pitch.frequency`; a whole number indexes an
-array of tables: `simulation.0.duration`); `VALUE` is TOML, so units work as in files:
+derived than every file, applied in order (a later one wins), with the same merge rules. `KEY`
+is a dotted key (`section.pitch.frequency`; a whole number indexes an array of tables:
+`simulation.0.duration`); `VALUE` is TOML, so units work as in files:
 `--set section.mass_ratio=20 --set 'section.semichord="0.5 m"'`. A bare word is not taken as a
 string (`--set flow.atmosphere=isa` is refused with the quoted form as a hint, exit 4). A
 problem caused by a `--set` (an unknown key, with did-you-mean; a wrong type or unit) names the

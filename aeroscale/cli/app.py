@@ -41,6 +41,7 @@ CasesArgument = Annotated[
     typer.Argument(
         help="Case files (TOML); shell globs such as 'cases/*.toml' are expanded.",
         show_default=False,
+        metavar="CASE",
     ),
 ]
 SetOption = Annotated[

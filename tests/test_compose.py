@@ -7,7 +7,7 @@ import math
 import pytest
 
 from aeroscale.case.compose import Modifier, compose, parse_modifier
-from aeroscale.case.load import load_case
+from aeroscale.case.load import load_case, validate_composition
 from aeroscale.errors import CaseError, UsageError
 from tests.conftest import CASES, FULL_CASES
 
@@ -140,12 +140,17 @@ def test_a_transform_runs_before_each_derived_files_own_tables(tmp_path):
         top='schema = 1\nextends = "mid.toml"\n\n[section]\nelastic_axis = -0.3\n',
         explicit='schema = 1\nextends = "mid.toml"\n\n[section]\ndamping_ratio = 0.01\n',
     )
-    case = load_case(tmp_path / "top.toml", transforms=[halve_damping])
+
+    def load(name: str):
+        composition = compose(tmp_path / f"{name}.toml", transforms=[halve_damping])
+        return validate_composition(composition)
+
+    case = load("top")
     assert seen == [("mid.toml", 0.002), ("top.toml", 0.001)]  # base first, once per derived
     assert case.settings["section"]["damping_ratio"] == 0.0005
     assert case.settings["section"]["elastic_axis"] == -0.3
     # the derived file's explicit value overrides what the transform derived
-    explicit = load_case(tmp_path / "explicit.toml", transforms=[halve_damping])
+    explicit = load("explicit")
     assert explicit.settings["section"]["damping_ratio"] == 0.01
 
 

@@ -15,8 +15,9 @@ The merge is a pipeline of steps over a :class:`Composition` (document, origins)
 A *transform* is a callable ``(Composition, Layer) -> Composition`` run before a derived file's
 own tables merge, with the composition of its bases: the place where a step that derives values
 from the base (e.g. a ``[scaling]`` table producing a scaled model) goes, so that the derived
-file's explicit values still override what it derived. :func:`compose` takes them as
-``transforms=``; :func:`aeroscale.case.load.load_case` passes :data:`TRANSFORMS`, empty today.
+file's explicit values still override what it derived. :func:`compose`, :func:`compose_text`
+and :func:`compose_layers` take them as ``transforms=`` (none by default); the loader
+(:mod:`aeroscale.case.load`) is where a built-in step such as issue 8's ``[scaling]`` is passed.
 
 Merge rules (documented for users in ``docs/case-files.md``):
 
@@ -195,11 +196,6 @@ class Composition:
 
 
 Transform = Callable[[Composition, Layer], Composition]
-
-#: The transforms :func:`aeroscale.case.load.load_case` runs before each derived file's own
-#: tables merge (see the module docstring). Empty today; the place for a step such as
-#: ``[scaling]`` (issue 8) that derives a file's values from its base.
-TRANSFORMS: tuple[Transform, ...] = ()
 
 
 def locate(

@@ -10,14 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, cast
 
-from aeroscale.case.compose import (
-    TRANSFORMS,
-    Composition,
-    Modifier,
-    Transform,
-    compose,
-    compose_text,
-)
+from aeroscale.case.compose import Composition, Modifier, compose, compose_text
 from aeroscale.case.model import Case, ResolvedProvider
 from aeroscale.case.problems import ProblemCollector, show
 from aeroscale.case.schema import (
@@ -45,7 +38,6 @@ def load_case(
     registry: Registry | None = None,
     *,
     modifiers: Sequence[Modifier] = (),
-    transforms: Sequence[Transform] = TRANSFORMS,
 ) -> Case:
     """Read and validate a case file, with the chain of files it ``extends``.
 
@@ -58,9 +50,6 @@ def load_case(
     modifiers : sequence of Modifier
         Applied after the whole ``extends`` chain (the most derived layer), in order; a
         problem they cause names the option (see :func:`aeroscale.case.compose.parse_modifier`).
-    transforms : sequence of Transform
-        Steps run before each derived file's tables merge (default
-        :data:`aeroscale.case.compose.TRANSFORMS`).
 
     Returns
     -------
@@ -73,7 +62,7 @@ def load_case(
     PluginError
         If a requested kind is claimed by two plugins.
     """
-    return validate_composition(compose(path, modifiers, transforms), registry, Path(path))
+    return validate_composition(compose(path, modifiers), registry, Path(path))
 
 
 def load_case_text(
@@ -83,12 +72,10 @@ def load_case_text(
     registry: Registry | None = None,
     *,
     modifiers: Sequence[Modifier] = (),
-    transforms: Sequence[Transform] = TRANSFORMS,
 ) -> Case:
     """Validate case-file source text (see :func:`load_case`); ``extends`` is relative to
     ``path``'s folder (the working folder without one)."""
-    composition = compose_text(text, label, path, modifiers, transforms)
-    return validate_composition(composition, registry, path)
+    return validate_composition(compose_text(text, label, path, modifiers), registry, path)
 
 
 def validate_composition(
@@ -99,7 +86,7 @@ def validate_composition(
     For many variants of one case, read its chain once and compose each variant::
 
         layers = read_chain(parse_layer(read_text(path, label), label, path))
-        case = validate_composition(compose_layers(layers, modifiers, TRANSFORMS), registry, path)
+        case = validate_composition(compose_layers(layers, modifiers), registry, path)
     """
     if registry is None:
         from aeroscale.plugins import default_registry

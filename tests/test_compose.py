@@ -401,3 +401,12 @@ def test_compose_alone_returns_plain_data():
     assert composition.document["section"]["mass_ratio"] == 20.241
     assert composition.document["section"]["semichord"] == "5.8333 in"  # not validated here
     assert composition.chain[-1].endswith("full_scale.toml")
+
+
+def test_rewritten_case_gives_the_same_results():
+    from aeroscale.engine import run
+
+    # the same settings make the same Case, so the results are bit for bit the old ones
+    new = run(load_case(CASES / "presente2001" / "incompressible.toml")).to_json()
+    old = run(load_case(FULL / "incompressible.toml")).to_json()
+    assert new == old

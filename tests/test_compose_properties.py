@@ -12,7 +12,7 @@ from typing import Any
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from aeroscale.case.compose import Composition, Layer, Origin, _paths, merge
+from aeroscale.case.compose import Composition, Layer, Origin, key_paths, merge
 
 KEYS = st.sampled_from(["a", "b", "c"])
 LEAF = st.one_of(st.integers(-3, 3), st.lists(st.integers(0, 3), max_size=2))
@@ -23,7 +23,7 @@ PROPERTIES = settings(derandomize=True, database=None, deadline=None, max_exampl
 
 
 def _layer(label: str, document: dict[str, Any]) -> Layer:
-    return Layer(label, None, document, {p: Origin(label, None) for p in _paths(document)})
+    return Layer(label, None, document, {p: Origin(label, None) for p in key_paths(document)})
 
 
 def _reference(base: dict[str, Any], top: dict[str, Any]) -> dict[str, Any]:
@@ -63,7 +63,7 @@ def test_merge_is_the_documented_deep_merge_and_origins_name_the_writer(document
         expected = _reference(expected, layer.document)
     assert composition.document == expected
     by_label = {layer.label: layer.document for layer in layers}
-    paths = set(_paths(composition.document))
+    paths = set(key_paths(composition.document))
     # every value has an origin, and nothing that is gone keeps one
     assert set(composition.origins) == paths
     for path, origin in composition.origins.items():

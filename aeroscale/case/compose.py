@@ -251,24 +251,24 @@ def parse_layer(
         ) from None
     locator = LineLocator(text)
     origins: dict[KeyPath, Origin] = {}
-    for key_path in _paths(document):
+    for key_path in key_paths(document):
         origins[key_path] = Origin(label, locator.line(key_path), via)
     extends = document.pop("extends", None)
     return Layer(label, path, document, origins, extends, via)
 
 
-def _paths(node: Any, prefix: KeyPath = ()) -> Iterator[KeyPath]:
+def key_paths(node: Any, prefix: KeyPath = ()) -> Iterator[KeyPath]:
     """Every key path of tables, array-of-table elements and values in ``node``."""
     if isinstance(node, dict):
         for key, value in node.items():
             child = (*prefix, key)
             yield child
-            yield from _paths(value, child)
+            yield from key_paths(value, child)
     elif isinstance(node, list) and node and all(isinstance(item, dict) for item in node):
         for index, item in enumerate(node):
             child = (*prefix, index)
             yield child
-            yield from _paths(item, child)
+            yield from key_paths(item, child)
 
 
 def read_chain(top: Layer) -> list[Layer]:
@@ -481,7 +481,7 @@ def modifier_layer(modifiers: Sequence[Modifier]) -> Layer:
         for key in [p for p in origins if p[: len(path)] == path]:
             del origins[key]
         origins[path] = origin
-        for sub in _paths(modifier.value):
+        for sub in key_paths(modifier.value):
             origins[(*path, *sub)] = origin
     return Layer(COMMAND_LINE, None, document, origins)
 

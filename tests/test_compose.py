@@ -7,7 +7,7 @@ import math
 import pytest
 
 from aeroscale.case.compose import Modifier, compose, parse_modifier
-from aeroscale.case.load import load_case
+from aeroscale.case.load import load_case, validate_composition
 from aeroscale.errors import CaseError, UsageError
 from tests.conftest import CASES, FULL_CASES
 
@@ -27,6 +27,11 @@ def _chain(tmp_path, **files: str):
     for name, text in files.items():
         (tmp_path / f"{name}.toml").write_text(text)
     return tmp_path
+
+
+def _with(path, *settings: str):
+    """The case at ``path`` loaded with ``--set`` modifiers."""
+    return load_case(path, modifiers=[parse_modifier(text) for text in settings])
 
 
 def _problems(path, modifiers=()):
@@ -114,6 +119,39 @@ def test_schema_and_extends_are_not_inherited(tmp_path):
     assert lines == [
         f"{tmp_path / 'derived.toml'}:1: schema: missing required key (add schema = 1 at the top)"
     ]
+
+
+def test_a_transform_runs_before_each_derived_files_own_tables(tmp_path):
+    from aeroscale.case.compose import Composition, Layer, merge
+
+    seen: list[tuple[str, float]] = []
+
+    def halve_damping(composition: Composition, layer: Layer) -> Composition:
+        """A stand-in for [scaling]: derive a value from the base, before the layer merges."""
+        base = composition.document["section"]["damping_ratio"]
+        seen.append((layer.label.rsplit("/", 1)[-1], base))
+        derived = Layer("<transform>", None, {"section": {"damping_ratio": base / 2}}, {})
+        return merge(composition, derived)
+
+    _chain(
+        tmp_path,
+        base=BASE_TEXT,
+        mid='schema = 1\nextends = "base.toml"\n',
+        top='schema = 1\nextends = "mid.toml"\n\n[section]\nelastic_axis = -0.3\n',
+        explicit='schema = 1\nextends = "mid.toml"\n\n[section]\ndamping_ratio = 0.01\n',
+    )
+
+    def load(name: str):
+        composition = compose(tmp_path / f"{name}.toml", transforms=[halve_damping])
+        return validate_composition(composition)
+
+    case = load("top")
+    assert seen == [("mid.toml", 0.002), ("top.toml", 0.001)]  # base first, once per derived
+    assert case.settings["section"]["damping_ratio"] == 0.0005
+    assert case.settings["section"]["elastic_axis"] == -0.3
+    # the derived file's explicit value overrides what the transform derived
+    explicit = load("explicit")
+    assert explicit.settings["section"]["damping_ratio"] == 0.01
 
 
 # ------------------------------------------------------------------------------ origins
@@ -212,6 +250,13 @@ def test_base_is_not_toml(tmp_path):
     assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
 
 
+def test_base_is_not_utf8(tmp_path):
+    (tmp_path / "b.toml").write_bytes(b"schema = 1\nname = '\xff'\n")
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "b.toml"\n')
+    assert line.startswith(f"{tmp_path / 'b.toml'}:1: not UTF-8 text")
+    assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
+
+
 def test_base_of_another_schema_or_none(tmp_path):
     line = _refused(tmp_path, "a", a='schema = 1\nextends = "b.toml"\n', b="schema = 2\n")
     a, b = tmp_path / "a.toml", tmp_path / "b.toml"
@@ -247,6 +292,8 @@ def test_parse_modifier():
         ("=3", "--set =3: expected KEY=VALUE"),
         ("section..x=3", "is not a dotted key"),
         ("section.x=", "no value after '='"),
+        ('extends="other.toml"', "extends belongs to each case file and cannot be set"),
+        ("schema=1", "schema belongs to each case file and cannot be set"),
         (
             "flow.atmosphere=isa",
             "--set flow.atmosphere=isa: the value is not TOML (a string goes in quotes: "
@@ -285,13 +332,7 @@ def test_set_errors_name_the_option(setting, expected):
 
 def test_set_with_units_and_into_an_array_of_tables():
     path = CASES / "presente2001" / "full_scale_control.toml"
-    case = load_case(
-        path,
-        modifiers=[
-            parse_modifier('section.semichord="0.5 m"'),
-            parse_modifier("simulation.1.duration=50"),
-        ],
-    )
+    case = _with(path, 'section.semichord="0.5 m"', "simulation.1.duration=50")
     assert case.settings["section"]["semichord"] == 0.5
     assert [s["duration"] for s in case.settings["simulation"]] == [200.0, 50.0, 200.0]
     with pytest.raises(CaseError) as info:
@@ -302,15 +343,28 @@ def test_set_with_units_and_into_an_array_of_tables():
     )
 
 
+def test_modifiers_apply_in_order():
+    path = CASES / "presente2001" / "full_scale_control.toml"
+    replaced = (
+        '[{ name = "x", disturbance = { kind = "pitch-step", value = 0.01 }, '
+        "speed_ratios = [1.0], duration = 9.0 }]"
+    )
+    case = _with(path, f"simulation={replaced}", "simulation.0.duration=5")
+    assert [(s["name"], s["duration"]) for s in case.settings["simulation"]] == [("x", 5.0)]
+    # alternatives switch between modifiers as between files
+    isa = _with(
+        CASES / "presente2001" / "full_scale.toml",
+        "flow.density=1.0",
+        'flow.atmosphere="isa"',
+        "flow.altitude=0",
+    )
+    assert isa.scales.density == pytest.approx(1.225, rel=1e-6)
+
+
 def test_later_modifier_wins_and_kind_redeclares():
     path = CASES / "presente2001" / "full_scale.toml"
-    case = load_case(
-        path,
-        modifiers=[
-            parse_modifier("section.mass_ratio=10"),
-            parse_modifier("section.mass_ratio=30"),
-            parse_modifier('aerodynamics.kind="theodorsen"'),
-        ],
+    case = _with(
+        path, "section.mass_ratio=10", "section.mass_ratio=30", 'aerodynamics.kind="theodorsen"'
     )
     assert case.settings["section"]["mass_ratio"] == 30.0
     assert case.settings["aerodynamics"] == {"kind": "theodorsen"}
@@ -353,3 +407,12 @@ def test_compose_alone_returns_plain_data():
     # not validated here, and [scaling] is a load step: compose alone keeps the base's value
     assert composition.document["section"]["semichord"] == "35 in"
     assert composition.chain[-1].endswith("full_scale.toml")
+
+
+def test_rewritten_case_gives_the_same_results():
+    from aeroscale.engine import run
+
+    # the same settings make the same Case, so the results are bit for bit the old ones
+    new = run(load_case(CASES / "presente2001" / "incompressible.toml")).to_json()
+    old = run(load_case(FULL / "incompressible.toml")).to_json()
+    assert new == old

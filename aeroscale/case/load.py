@@ -63,7 +63,8 @@ def load_case(
         If a requested kind is claimed by two plugins.
     """
     registry = _registry(registry)
-    return _validate(compose(path, modifiers, _transforms(registry)), registry, Path(path))
+    composition = compose(path, modifiers, case_transforms(registry))
+    return validate_composition(composition, registry, Path(path))
 
 
 def load_case_text(
@@ -77,8 +78,8 @@ def load_case_text(
     """Validate case-file source text (see :func:`load_case`); ``extends`` is relative to
     ``path``'s folder (the working folder without one)."""
     registry = _registry(registry)
-    composition = compose_text(text, label, path, modifiers, _transforms(registry))
-    return _validate(composition, registry, path)
+    composition = compose_text(text, label, path, modifiers, case_transforms(registry))
+    return validate_composition(composition, registry, path)
 
 
 def _registry(registry: Registry | None) -> Registry:
@@ -89,17 +90,30 @@ def _registry(registry: Registry | None) -> Registry:
     return registry
 
 
-def _transforms(registry: Registry) -> tuple[Transform, ...]:
-    """The steps run before each derived file's tables merge: ``[scaling]`` (its scaled
-    values come before the file's own, see :mod:`aeroscale.scaling.transform`)."""
+def case_transforms(registry: Registry | None = None) -> tuple[Transform, ...]:
+    """The loader's steps run before each derived file's tables merge (the ``transforms`` of
+    :func:`aeroscale.case.compose.compose`): ``[scaling]``, whose scaled values come before
+    the file's own (:mod:`aeroscale.scaling.transform`)."""
     from aeroscale.scaling.transform import scaling_transform
 
-    return (scaling_transform(registry),)
+    return (scaling_transform(_registry(registry)),)
 
 
-def _validate(composition: Composition, registry: Registry, path: Path | None) -> Case:
+def validate_composition(
+    composition: Composition, registry: Registry | None = None, path: Path | None = None
+) -> Case:
+    """Validate a composed document (:mod:`aeroscale.case.compose`) into a :class:`Case`.
+
+    For many variants of one case, read its chain once and compose each variant, with the
+    loader's steps (a ``[scaling]`` model needs them)::
+
+        layers = read_chain(parse_layer(read_text(path, label), label, path))
+        composition = compose_layers(layers, modifiers, case_transforms(registry))
+        case = validate_composition(composition, registry, path)
+    """
     from aeroscale.scaling.transform import unapplied_scaling
 
+    registry = _registry(registry)
     collector = ProblemCollector.for_composition(composition)
     for message, hint in unapplied_scaling(composition):
         collector.add(message, ("scaling",), (), hint)

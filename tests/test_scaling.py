@@ -699,6 +699,16 @@ def test_a_failing_preset_is_a_plugin_error(tmp_path) -> None:
         load_case(path, registry)
 
 
+def test_set_of_a_scaling_key_is_refused(capsys) -> None:
+    """--set is the last layer; [scaling] was applied when its file was read, so a --set
+    scaling.length would leave the values scaled by the file's factor: refused."""
+    model = PAPER / "asm.toml"
+    code, _, err = _cli(["check", str(model), "--set", 'scaling.length="1:4"'], capsys)
+    assert code == 2, err
+    assert "[scaling] is applied when the file that holds it is read" in err
+    assert "Traceback" not in err
+
+
 def test_scaling_that_is_not_a_table(tmp_path, capsys) -> None:
     path = tmp_path / "m.toml"
     path.write_text(f'schema = 1\nextends = "{FULL_CONTROL.as_posix()}"\nscaling = 3\n')

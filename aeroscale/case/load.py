@@ -115,8 +115,8 @@ def validate_composition(
 
     registry = _registry(registry)
     collector = ProblemCollector.for_composition(composition)
-    for message, hint in unapplied_scaling(composition):
-        collector.add(message, ("scaling",), (), hint)
+    for key, message, hint in unapplied_scaling(composition):
+        collector.add(message, ("scaling",), key, hint)
     return _resolve(composition, collector, registry, path)
 
 

@@ -112,7 +112,10 @@ def check(
 
 @app.command()
 def scale(
-    full: CaseArgument,
+    full: Annotated[
+        Path,
+        typer.Argument(help="The full-scale case file (TOML).", show_default=False, metavar="FULL"),
+    ],
     output: Annotated[
         Path, typer.Option("--output", "-o", help="The model's case file to write (.toml).")
     ],

@@ -116,16 +116,34 @@ def apply_scaling(
     return Composition(document, origins, composition.chain)
 
 
-def unapplied_scaling(composition: Composition) -> list[tuple[str, str]]:
-    """A ``[scaling]`` table in the root file of a chain has no case to scale (it is applied
-    to the bases of the file that holds it): (message, hint) of that problem, if any."""
+def unapplied_scaling(composition: Composition) -> list[tuple[tuple[str | int, ...], str, str]]:
+    """Problems of a ``[scaling]`` that was not (or would not be) applied, each as
+    (key path below ``[scaling]``, message, hint):
+
+    * a ``[scaling]`` table in the root file of a chain has no case to scale (it is applied to
+      the bases of the file that holds it);
+    * a ``--set scaling.KEY=...`` comes after the scaling was applied, so it would change the
+      table and not the scaled values.
+    """
     if SCALING not in composition.document or not composition.chain:
         return []
+    for path, set_by in composition.origins.items():
+        if path[:1] == (SCALING,) and len(path) > 1 and set_by.option is not None:
+            return [
+                (
+                    path[1:],
+                    "[scaling] is applied when the file that holds it is read, before any "
+                    "--set, so this would not change the scaled values",
+                    "write the factor in the model's file, or --set the scaled values "
+                    "themselves, e.g. --set actuator.max_rate=...",
+                )
+            ]
     origin = composition.origins.get((SCALING,))
     root = composition.chain[-1]
     if len(composition.chain) == 1 or (origin is not None and origin.file == root):
         return [
             (
+                (),
                 "a [scaling] table scales the case its file extends, and this file extends none",
                 'add extends = "full_scale.toml" (the case to scale) to this file, or write the '
                 "model with `aeroscale scale FULL.toml --length 1:6 -o MODEL.toml`",

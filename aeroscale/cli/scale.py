@@ -78,7 +78,11 @@ def scale_command(
     )
     # The file must load as written before it is written (nothing half-made is left behind).
     model = load_case_text(text, str(output), output.resolve(), registry)
-    broken = [row.name for row in compare(full, model) if row.status == BROKEN]
+    broken = [
+        f"{row.name} (x {row.ratio:.6g})" if row.ratio is not None else row.name
+        for row in compare(full, model)
+        if row.status == BROKEN
+    ]
     _write_atomically(output, text)
     print(f"written: {output}")
     f = rule.factors

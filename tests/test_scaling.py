@@ -285,6 +285,15 @@ def test_a_unit_the_matrix_cannot_carry_names_the_plugin_and_key() -> None:
     assert "temperature" in text and "test-plugin" in text
 
 
+def test_scaling_a_case_with_an_unscalable_unit_is_a_case_error(tmp_path) -> None:
+    registry = _third_party_registry(_HotActuator)
+    full = tmp_path / "hot.toml"
+    full.write_text(_with_actuator("hot-flap"))
+    model = _model(tmp_path, full, 'kind = "similarity"\npreset = "mach"\nlength = "1:6"')
+    with pytest.raises(CaseError, match=r"coil_temperature: .*plugin 'test-plugin'"):
+        load_case(model, registry)
+
+
 # --- rules -----------------------------------------------------------------------------------
 
 

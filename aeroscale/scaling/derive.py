@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 from aeroscale.scaling.dimensions import (
     TIME,
+    case_quantities,
     dimension_of,
     document_settings,
     is_number,
@@ -87,6 +88,7 @@ def scaled_document(
         raise ValueError(f"damping must be one of {', '.join(DAMPING_CHOICES)}, got {damping!r}")
     case = full if not isinstance(full, dict) else resolve_document(full, registry)
     rule: Rule = SimilarityRule(factors) if isinstance(factors, Factors) else factors
+    case_quantities(case)  # a unit the rules cannot carry is a CaseError naming its plugin
     document = copy.deepcopy(case.settings)
     values: list[ScaledValue] = []
     for item in document_settings(case.settings, table_models(case)):

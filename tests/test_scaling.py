@@ -202,26 +202,27 @@ def test_density_as_repeating_variable(full_control) -> None:
 # --- a third party's settings ----------------------------------------------------------------
 
 
+def _test_actuator(kind: str, settings: type[Settings]) -> type[FlapActuator]:
+    """A third party's flap actuator with its own settings (test only)."""
+    return type(
+        f"Test_{kind}", (FlapActuator,), {"kind": kind, "summary": "test", "Settings": settings}
+    )
+
+
 class _StrokeSettings(FlapSettings):
     stroke: float = setting(0.01, description="Actuator stroke.", unit="m", gt=0.0)
     stall_force: float = setting(50.0, description="Stall force per span.", unit="N/m", gt=0.0)
     response_time: float = setting(0.02, description="Response time.", unit="s", gt=0.0)
 
 
-class _StrokeActuator(FlapActuator):
-    kind: ClassVar[str] = "stroke-flap"
-    summary: ClassVar[str] = "test only"
-    Settings: ClassVar[type[Settings]] = _StrokeSettings
+_StrokeActuator = _test_actuator("stroke-flap", _StrokeSettings)
 
 
 class _HotSettings(FlapSettings):
     coil_temperature: float = setting(300.0, description="Coil temperature.", unit="K")
 
 
-class _HotActuator(FlapActuator):
-    kind: ClassVar[str] = "hot-flap"
-    summary: ClassVar[str] = "test only"
-    Settings: ClassVar[type[Settings]] = _HotSettings
+_HotActuator = _test_actuator("hot-flap", _HotSettings)
 
 
 def _third_party_registry(*providers: type[Provider]):
@@ -678,10 +679,7 @@ class _OddSettings(FlapSettings):
     wobble: float = setting(1.0, description="A unit pint does not know.", unit="blorps")
 
 
-class _OddActuator(FlapActuator):
-    kind: ClassVar[str] = "odd-flap"
-    summary: ClassVar[str] = "test only"
-    Settings: ClassVar[type[Settings]] = _OddSettings
+_OddActuator = _test_actuator("odd-flap", _OddSettings)
 
 
 def test_an_unknown_unit_names_the_plugin_and_key() -> None:

@@ -15,6 +15,8 @@ EXIT_ANALYSIS = 1
 EXIT_INVALID_CASE = 2
 EXIT_PLUGIN = 3
 EXIT_USAGE = 4
+#: Ctrl-C (SIGINT): the shell convention 128 + 2.
+EXIT_INTERRUPTED = 130
 
 
 class AeroscaleError(Exception):

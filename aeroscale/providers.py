@@ -375,6 +375,19 @@ class RecorderProvider(Provider):
         """Write ``results`` to ``path`` (the engine makes the write atomic)."""
         raise NotImplementedError
 
+    #: Also draws parameter studies (``aeroscale sweep``) with :meth:`record_study`.
+    records_studies: ClassVar[bool] = False
+
+    def record_study(self, study: dict[str, Any], path: Any) -> None:
+        """Draw a study's outputs against its varied keys into ``path`` (made atomic).
+
+        ``study`` is plain data: ``name``, ``keys`` (varied dotted keys), ``units`` (key →
+        documented unit or None), ``grid`` (a full grid, not a sample), ``axes`` (key → grid
+        values), ``outputs`` (output column names) and ``columns`` (column name → list of
+        values in row order; ``None`` for an empty cell). See docs/plugins.md.
+        """
+        raise NotImplementedError
+
 
 def provider_sections() -> Sequence[str]:
     return (*PROVIDER_SECTIONS, *OUTPUT_SECTIONS)

@@ -17,6 +17,7 @@ from aeroscale.case.problems import ProblemCollector, show
 from aeroscale.case.schema import (
     ARRAY_TABLES,
     CORE_TABLES,
+    ON_REQUEST_TABLES,
     PROVIDER_TABLES,
     SCHEMA_VERSION,
     TOP_LEVEL_KEYS,
@@ -128,7 +129,7 @@ def _resolve(
                 c.add("missing table", (name,), (), f"add a [{name}] table")
                 core[name] = None
             else:
-                core[name] = model()
+                core[name] = None if name in ON_REQUEST_TABLES else model()
             continue
         core[name] = c.validate(model, document[name], (name,))
 

@@ -3,9 +3,17 @@
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 from aeroscale.case.model import Case
+
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _key(key: str) -> str:
+    """A TOML key; quoted unless bare (e.g. a study's dotted key ``"section.mass_ratio"``)."""
+    return key if _BARE_KEY.match(key) else json.dumps(key, ensure_ascii=False)
 
 
 def _value(value: Any) -> str:
@@ -18,7 +26,7 @@ def _value(value: Any) -> str:
     if isinstance(value, list):
         return "[" + ", ".join(_value(v) for v in value) + "]"
     if isinstance(value, dict):
-        return "{ " + ", ".join(f"{k} = {_value(v)}" for k, v in value.items()) + " }"
+        return "{ " + ", ".join(f"{_key(k)} = {_value(v)}" for k, v in value.items()) + " }"
     return json.dumps(str(value))
 
 
@@ -32,9 +40,9 @@ def dumps(document: dict[str, Any]) -> str:
             lines.append("")
             lines.append(header)
         for key, value in scalars.items():
-            lines.append(f"{key} = {_value(value)}")
+            lines.append(f"{_key(key)} = {_value(value)}")
         for key, value in data.items():
-            child = f"{name}.{key}" if name else key
+            child = f"{name}.{_key(key)}" if name else _key(key)
             if _is_table(value):
                 table(child, value, f"[{child}]")
             elif _is_table_array(value):

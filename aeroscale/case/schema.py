@@ -13,6 +13,7 @@ from typing import Any, Literal
 from pydantic import field_validator, model_validator
 
 from aeroscale.settings import Settings, setting
+from aeroscale.study.settings import StudySettings
 
 SCHEMA_VERSION = 1
 
@@ -169,7 +170,11 @@ CORE_TABLES: dict[str, tuple[type[Settings], bool]] = {
     "section": (SectionSettings, True),
     "flow": (FlowSettings, False),
     "stability": (StabilitySettings, False),
+    "study": (StudySettings, False),
 }
+
+#: Optional core tables that stay out of the resolved case when a file has none.
+ON_REQUEST_TABLES = ("study",)
 
 #: Provider tables: name → (required, default kind).
 PROVIDER_TABLES: dict[str, tuple[bool, str | None]] = {

@@ -7,7 +7,7 @@ import sys
 from collections.abc import Sequence
 
 from aeroscale.errors import (
-    EXIT_ANALYSIS,
+    EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_USAGE,
     AeroscaleError,
@@ -56,10 +56,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         code = int(getattr(exc, "exit_code", EXIT_OK) or 0)
     except Abort:
         print("aeroscale: interrupted", file=sys.stderr)
-        code = EXIT_ANALYSIS
+        code = EXIT_INTERRUPTED
     except KeyboardInterrupt:
         print("aeroscale: interrupted", file=sys.stderr)
-        code = EXIT_ANALYSIS
+        code = EXIT_INTERRUPTED
     except AeroscaleError as exc:
         report(exc)
         code = exc.exit_code

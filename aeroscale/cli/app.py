@@ -70,6 +70,58 @@ def check(case: CaseArgument) -> None:
 
 
 @app.command()
+def sweep(
+    case: CaseArgument,
+    output: Annotated[
+        Path,
+        typer.Option(
+            "--output", "-o", help="Study folder: study.csv, study.parquet, plots, cache."
+        ),
+    ],
+    vary: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--vary",
+            help="KEY=SPEC, SPEC start:stop:count, log:start:stop:count or a,b,c (repeat for "
+            "a grid; adds to the case's [study], replacing a key given in both).",
+        ),
+    ] = None,
+    sample: Annotated[
+        str | None,
+        typer.Option("--sample", help="lhs:N or sobol:N points inside the bounds, not a grid."),
+    ] = None,
+    seed: Annotated[int | None, typer.Option("--seed", help="Seed of --sample.")] = None,
+    jobs: Annotated[
+        int | None, typer.Option("--jobs", "-j", help="Worker processes (default: cores).")
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT."),
+    ] = None,
+    yes: Annotated[
+        bool, typer.Option("--yes", help="Run a study above the variant limit (100 000).")
+    ] = False,
+    json_only: Annotated[
+        bool, typer.Option("--json", help="Print the table as JSON records on stdout, no progress.")
+    ] = False,
+    record: Annotated[
+        bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
+    ] = True,
+    figures: Annotated[
+        bool, typer.Option("--figures", help="Also write the plots as PNG (matplotlib).")
+    ] = False,
+) -> None:
+    """Run a parameter study of a case; write the table of its variants (docs/studies.md)."""
+    from aeroscale.cli.sweep import sweep_command
+
+    raise typer.Exit(
+        sweep_command(
+            case, vary or [], output, sample, seed, jobs, scheduler, yes, json_only, record, figures
+        )
+    )
+
+
+@app.command()
 def plugins() -> None:
     """List every provider kind with its plugin and version, and plugins that failed."""
     from aeroscale.cli.plugins import plugins_command

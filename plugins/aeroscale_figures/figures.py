@@ -84,6 +84,14 @@ class FigureRecorder(RecorderProvider):
         fig.savefig(Path(path), dpi=110)
         plt.close(fig)
 
+    records_studies: ClassVar[bool] = True
+
+    def record_study(self, study: dict[str, Any], path: Any) -> None:
+        """The study's outputs against its varied keys, as one PNG (see ``_study``)."""
+        from aeroscale_figures._study import write_study_figure
+
+        write_study_figure(study, Path(path))
+
 
 @hookimpl
 def aeroscale_providers() -> list[type[RecorderProvider]]:

@@ -1,8 +1,8 @@
 """Shared pieces of the Rerun writer: timelines, colours, entity names, bulk logging.
 
-Imports ``rerun``: only :mod:`aeroscale_rerun._writer`, :mod:`aeroscale_rerun._extras` and
-:mod:`aeroscale_rerun._simulations` may import this module, and only from inside
-``RerunRecorder.record``.
+Imports ``rerun``: only :mod:`aeroscale_rerun._writer`, :mod:`aeroscale_rerun._extras`,
+:mod:`aeroscale_rerun._simulations` and :mod:`aeroscale_rerun._study` may import this module,
+and only from inside ``RerunRecorder.record`` or ``RerunRecorder.record_study``.
 """
 
 from __future__ import annotations

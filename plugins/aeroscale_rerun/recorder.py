@@ -45,6 +45,14 @@ class RerunRecorder(RecorderProvider):
 
         write_recording(results, Path(path))
 
+    records_studies: ClassVar[bool] = True
+
+    def record_study(self, study: dict[str, Any], path: Any) -> None:
+        """Write a parameter study's plots (plain data, see docs/plugins.md) to ``path``."""
+        from aeroscale_rerun._study import write_study_recording
+
+        write_study_recording(study, Path(path))
+
 
 @hookimpl
 def aeroscale_providers() -> list[type[Provider]]:

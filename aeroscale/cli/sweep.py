@@ -1,0 +1,220 @@
+"""``aeroscale sweep``: run a parameter study of a case and tabulate it (docs/studies.md)."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from aeroscale.errors import CaseError, Problem, UsageError
+from aeroscale.study.plan import VaryEntry
+
+
+def sweep_command(
+    path: Path,
+    vary: Sequence[str],
+    output: Path,
+    sample: str | None,
+    seed: int | None,
+    jobs: int | None,
+    scheduler: str | None,
+    yes: bool,
+    json_only: bool,
+    record: bool,
+    figures: bool,
+) -> int:
+    from aeroscale.plugins import default_registry
+    from aeroscale.study.cache import ResultCache
+    from aeroscale.study.executors import executor
+    from aeroscale.study.output import (
+        CACHE,
+        check_study_folder,
+        open_study_folder,
+        study_data,
+        write_plots,
+        write_tables,
+    )
+    from aeroscale.study.plan import plan_study
+    from aeroscale.study.runner import StudyRun
+    from aeroscale.study.settings import StudySettings
+    from aeroscale.study.spec import SpecError, parse_sample, split_vary
+    from aeroscale.study.variant import VariantLoader
+
+    registry = default_registry()
+    loader = VariantLoader(path, registry)
+    study = StudySettings.model_validate(loader.base.settings.get("study", {}))
+    entries = _file_entries(path, study.vary)
+    for text in vary:
+        try:
+            key, spec = split_vary(text)
+        except SpecError as exc:
+            raise UsageError(
+                f"--vary {text}: {exc} (e.g. --vary section.mass_ratio=10:50:5)"
+            ) from None
+        if any(e.key == key and e.origin.startswith("--vary") for e in entries):
+            raise UsageError(f"--vary {text}: {key} is varied twice on the command line")
+        entry = VaryEntry(key, spec, f"--vary {text}", _option_failure(f"--vary {text}"))
+        entries = [entry if e.key == key else e for e in entries]
+        if entry not in entries:
+            entries.append(entry)
+    sample_text = sample if sample is not None else study.sample
+    try:
+        drawn = parse_sample(sample_text) if sample_text is not None else None
+    except SpecError as exc:
+        raise UsageError(f"--sample {sample_text}: {exc}") from None
+    plan = plan_study(
+        loader.base,
+        entries,
+        drawn,
+        seed if seed is not None else study.seed,
+        allow_large=yes,
+    )
+    check_study_folder(output)
+    recorders = _recorders(registry, record, figures)
+    runner = executor(jobs, scheduler)  # connects to a scheduler before anything is written
+    open_study_folder(output)
+    run = StudyRun(plan, loader, ResultCache(output / CACHE))
+    progress = _Progress(len(plan.points), enabled=not json_only)
+    started = time.perf_counter()
+    try:
+        table = run.run(runner, progress.update)
+    except KeyboardInterrupt:
+        progress.stop()
+        table = run.table()
+        written = write_tables(table, output)
+        print(
+            f"aeroscale: {len(table.rows)} of {table.total} variants finished; they are in "
+            f"{written['csv']} (run the sweep again to compute the rest)",
+            file=sys.stderr,
+        )
+        raise
+    progress.stop()
+    written = write_tables(table, output)
+    written.update(write_plots(study_data(loader.base.name, plan, table), output, recorders))
+    counts = table.counts()
+    if json_only:
+        document = {
+            "case": loader.base.name,
+            "varied": list(plan.names),
+            "variants": table.total,
+            "counts": counts,
+            "rows": table.records(),
+        }
+        print(json.dumps(document, indent=2))
+    else:
+        seconds = time.perf_counter() - started
+        parts = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
+        print(
+            f"{table.total} variants ({parts}); {run.evaluated} computed, "
+            f"{table.total - run.evaluated} from the cache or invalid, in {seconds:.1f} s"
+        )
+        print("written: " + ", ".join(str(p) for p in written.values()))
+    return _exit_code(table, json_only)
+
+
+def _exit_code(table: Any, quiet: bool) -> int:
+    from aeroscale.errors import EXIT_ANALYSIS, EXIT_INVALID_CASE, EXIT_OK
+    from aeroscale.study.evaluate import INVALID, OK
+
+    failed = [row for row in table.rows if row.outcome.status != OK]
+    if not failed:
+        return EXIT_OK
+    first = failed[0].outcome.error
+    if not quiet or len(failed) == len(table.rows):
+        print(
+            f"aeroscale: {len(failed)} of {len(table.rows)} variants failed; the first: {first}",
+            file=sys.stderr,
+        )
+    if len(failed) < len(table.rows):
+        return EXIT_OK
+    every_invalid = all(row.outcome.status == INVALID for row in failed)
+    return EXIT_INVALID_CASE if every_invalid else EXIT_ANALYSIS
+
+
+def _option_failure(origin: str) -> Any:
+    def fail(message: str, hint: str | None) -> UsageError:
+        return UsageError(f"{origin}: {message}" + (f" ({hint})" if hint else ""))
+
+    return fail
+
+
+def _file_entries(path: Path, vary: dict[str, str]) -> list[VaryEntry]:
+    """The [study] table's entries; a problem with one names the file's line."""
+    if not vary:
+        return []
+    from aeroscale.case.locate import LineLocator
+
+    locator = LineLocator(path.read_bytes().decode("utf-8-sig"))
+    line = locator.line(("study", "vary")) or locator.line(("study",))
+
+    def failure(key: str) -> Any:
+        def fail(message: str, hint: str | None) -> CaseError:
+            return CaseError([Problem(f"{key}: {message}", str(path), line, "study", "vary", hint)])
+
+        return fail
+
+    return [VaryEntry(k, v, f"{path}:{line}: [study] vary", failure(k)) for k, v in vary.items()]
+
+
+def _recorders(registry: Any, record: bool, figures: bool) -> list[Any]:
+    from aeroscale.providers import RecorderProvider
+
+    out = []
+    for kind in registry.kinds("recorder"):
+        provider = registry.get("recorder", kind).provider
+        if not (issubclass(provider, RecorderProvider) and provider.records_studies):
+            continue
+        if (record and provider.default_enabled) or (figures and kind == "figures"):
+            out.append(provider())
+    return out
+
+
+class _Progress:
+    """A rich progress bar on stderr: count, rate and time left.
+
+    Refreshed by hand (``auto_refresh=False``) at most ten times a second: no refresh thread,
+    so worker processes can be forked safely while it is shown.
+    """
+
+    def __init__(self, total: int, enabled: bool):
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeRemainingColumn,
+        )
+
+        self._progress = Progress(
+            TextColumn("sweep"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[rate]}"),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            console=Console(stderr=True),
+            auto_refresh=False,
+            disable=not enabled,
+        )
+        self._task = self._progress.add_task("sweep", total=total, rate="")
+        self._started = time.perf_counter()
+        self._shown = 0.0
+        self._done = 0
+        self._progress.start()
+
+    def update(self, row: Any, cached: bool) -> None:
+        self._done += 1
+        now = time.perf_counter()
+        rate = self._done / max(now - self._started, 1e-9)
+        self._progress.update(self._task, advance=1, rate=f"{rate:.1f} variants/s")
+        if now - self._shown > 0.1:
+            self._shown = now
+            self._progress.refresh()
+
+    def stop(self) -> None:
+        self._progress.refresh()
+        self._progress.stop()

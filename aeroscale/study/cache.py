@@ -1,0 +1,92 @@
+"""Results of study variants, keyed by the content hash of each resolved variant.
+
+The key is the SHA-256 of the resolved case's settings (``Case.settings``: every table after
+units, defaults and providers were resolved) together with the aeroscale version, the
+plugin and version of each provider and the row layout (:data:`ROW_FORMAT`). Two tables are left
+out of the key because they do not change a result: ``[case]`` (name and description) and
+``[study]``. So re-running a study, or one with a point added, recomputes only the variants
+whose resolved physics is new; upgrading aeroscale or a plugin recomputes everything.
+
+Each entry is one small JSON file under ``DIR/.cache/``, written atomically (a temporary file
+renamed into place), so an interrupted study leaves only whole entries.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from aeroscale.case.model import Case
+from aeroscale.study.evaluate import ROW_FORMAT, Outcome
+
+#: Tables of the resolved case that do not change a variant's results.
+NOT_HASHED = ("case", "study")
+
+
+def variant_hash(case: Case) -> str:
+    """Content hash of a resolved variant (see the module docstring)."""
+    from aeroscale import __version__
+
+    content = {
+        "settings": {k: v for k, v in case.settings.items() if k not in NOT_HASHED},
+        "aeroscale": __version__,
+        "providers": sorted(
+            (p.section, p.kind, p.plugin, p.version) for p in case.providers.values()
+        ),
+        "row_format": ROW_FORMAT,
+    }
+    text = json.dumps(content, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class ResultCache:
+    """A folder of cached outcomes, one JSON file per variant hash.
+
+    Parameters
+    ----------
+    folder : Path
+        Created on the first :meth:`put`.
+    """
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+
+    def _path(self, key: str) -> Path:
+        return self.folder / f"{key}.json"
+
+    def get(self, key: str) -> Outcome | None:
+        """The cached outcome of a variant, or ``None`` (also for an unreadable entry)."""
+        try:
+            data: dict[str, Any] = json.loads(self._path(key).read_text())
+            return Outcome(
+                status=data["status"],
+                outputs=dict(data["outputs"]),
+                error=data.get("error"),
+                exit_code=int(data.get("exit_code", 0)),
+            )
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+
+    def put(self, key: str, outcome: Outcome) -> None:
+        """Store ``outcome`` (only a cacheable one) atomically."""
+        if not outcome.cacheable:
+            return
+        self.folder.mkdir(parents=True, exist_ok=True)
+        data = {
+            "status": outcome.status,
+            "outputs": outcome.outputs,
+            "error": outcome.error,
+            "exit_code": outcome.exit_code,
+        }
+        handle, temporary = tempfile.mkstemp(dir=self.folder, suffix=".part")
+        try:
+            with os.fdopen(handle, "w") as stream:
+                json.dump(data, stream)
+            os.replace(temporary, self._path(key))
+        except BaseException:
+            Path(temporary).unlink(missing_ok=True)
+            raise

@@ -1,0 +1,169 @@
+"""The variants of a study, in their deterministic order.
+
+A full grid is the Cartesian product of the axes in the order they were given: the first key
+varies slowest, the last fastest (``itertools.product``). A sample (``lhs:N`` / ``sobol:N``) is
+N points of ``scipy.stats.qmc`` scaled into the axes' bounds (log₁₀ for a log axis), in the
+order the sampler draws them; the same seed gives the same points. Sobol points are balanced
+only for N a power of two; another N is allowed (SciPy's balance warning is silenced here) and
+``docs/studies.md`` says so.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from aeroscale.case.model import Case
+from aeroscale.errors import AeroscaleError, UsageError
+from aeroscale.study.keys import KeyProblem, VariedKey, varied_key
+from aeroscale.study.spec import (
+    MAX_VARIANTS,
+    Axis,
+    Sample,
+    SpecError,
+    parse_spec,
+    resolve_axis,
+    spec_size,
+)
+
+#: Builds the error for a problem in one ``vary`` entry: (message, hint) → error naming the
+#: entry (the command-line option, or the case file's [study] line).
+Fail = Callable[[str, "str | None"], AeroscaleError]
+
+
+@dataclass(frozen=True)
+class VaryEntry:
+    """One varied key as written, and how a problem with it is reported."""
+
+    key: str
+    spec: str
+    origin: str
+    fail: Fail
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """Everything a study runs.
+
+    Attributes
+    ----------
+    keys : tuple of VariedKey
+        The varied keys, in column order.
+    axes : tuple of Axis
+    points : list of tuple of float
+        One tuple per variant, values in the order of ``keys``, in variant order.
+    sample : Sample or None
+    seed : int
+    """
+
+    keys: tuple[VariedKey, ...]
+    axes: tuple[Axis, ...]
+    points: list[tuple[float, ...]]
+    sample: Sample | None
+    seed: int
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(k.key for k in self.keys)
+
+    def values(self, point: Sequence[float]) -> dict[str, float | int]:
+        """The dotted-key values of one variant, as its case file would hold them."""
+        return {k.key: k.toml_value(v) for k, v in zip(self.keys, point, strict=True)}
+
+    @property
+    def is_grid(self) -> bool:
+        return self.sample is None
+
+
+def plan_study(
+    case: Case,
+    entries: Sequence[VaryEntry],
+    sample: Sample | None,
+    seed: int,
+    *,
+    allow_large: bool = False,
+) -> StudyPlan:
+    """Check every entry against ``case`` and list the variants.
+
+    Raises
+    ------
+    UsageError
+        Nothing to vary, or more than :data:`MAX_VARIANTS` variants without ``allow_large``.
+    AeroscaleError
+        From an entry's ``fail`` for an unknown or non-numeric key or a bad SPEC.
+    """
+    if not entries:
+        raise UsageError(
+            "nothing to vary: give --vary KEY=SPEC (e.g. --vary section.mass_ratio=10:50:5) "
+            "or a [study] table with vary = {...} in the case"
+        )
+    specs = []
+    for entry in entries:
+        try:
+            specs.append(parse_spec(entry.spec, sampled=sample is not None))
+        except SpecError as exc:
+            raise entry.fail(str(exc), None) from None
+    total = sample.count if sample is not None else math.prod(spec_size(s) for s in specs)
+    if total > MAX_VARIANTS and not allow_large:
+        raise UsageError(
+            f"the study has {total:,} variants, more than the limit of {MAX_VARIANTS:,}; "
+            "narrow it, or add --yes to run it anyway"
+        )
+    keys, axes = [], []
+    for entry, spec in zip(entries, specs, strict=True):
+        try:
+            key = varied_key(entry.key, case)
+        except KeyProblem as exc:
+            raise entry.fail(str(exc), exc.hint) from None
+        try:
+            axis = resolve_axis(entry.key, spec, key.converter(), entry.origin)
+        except SpecError as exc:
+            raise entry.fail(str(exc), None) from None
+        if key.integer:
+            axis = Axis(
+                axis.key, tuple(float(round(v)) for v in axis.values), axis.log, axis.origin
+            )
+        keys.append(key)
+        axes.append(axis)
+    if sample is None:
+        points = [tuple(p) for p in itertools.product(*(a.values for a in axes))]
+    else:
+        points = sample_points(axes, sample, seed)
+        points = [
+            tuple(float(round(v)) if k.integer else v for k, v in zip(keys, p, strict=True))
+            for p in points
+        ]
+    return StudyPlan(tuple(keys), tuple(axes), points, sample, seed)
+
+
+def sample_points(axes: Sequence[Axis], sample: Sample, seed: int) -> list[tuple[float, ...]]:
+    """``sample.count`` points inside the axes' bounds (scipy.stats.qmc), reproducible."""
+    import numpy as np
+    from scipy.stats import qmc
+
+    d = len(axes)
+    sampler: qmc.QMCEngine = (
+        qmc.LatinHypercube(d=d, rng=seed) if sample.method == "lhs" else qmc.Sobol(d=d, rng=seed)
+    )
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*balance properties of Sobol.*")
+        unit = sampler.random(sample.count)
+    low = np.array([_scale(a, a.bounds[0]) for a in axes])
+    high = np.array([_scale(a, a.bounds[1]) for a in axes])
+    if np.any(low == high):
+        flat = [a.origin for a, lo, hi in zip(axes, low, high, strict=True) if lo == hi]
+        raise UsageError(f"{flat[0]}: a sample needs a range with two different ends")
+    scaled = qmc.scale(unit, low, high)
+    out = []
+    for row in scaled:
+        out.append(
+            tuple(float(10.0**v) if a.log else float(v) for a, v in zip(axes, row, strict=True))
+        )
+    return out
+
+
+def _scale(axis: Axis, value: float) -> float:
+    return math.log10(value) if axis.log else value

@@ -1,0 +1,58 @@
+"""The ``[study]`` table of a case file: the same study as ``aeroscale sweep --vary``.
+
+```toml
+[study]
+vary = { "section.mass_ratio" = "10:50:5", "flow.mach" = "0,0.3,0.5" }
+sample = "lhs:64"        # optional: draw 64 points inside the bounds instead of the grid
+seed = 1
+```
+
+``aeroscale run`` ignores the table; ``aeroscale check`` validates its syntax; ``aeroscale
+sweep`` checks its keys against the case and runs it. The spec syntax is checked here, the
+keys (which depend on the case's providers) by :mod:`aeroscale.study.keys`.
+"""
+
+from __future__ import annotations
+
+from pydantic import field_validator, model_validator
+
+from aeroscale.settings import Settings, setting
+from aeroscale.study.spec import SpecError, parse_sample, parse_spec
+
+
+class StudySettings(Settings):
+    vary: dict[str, str] = setting(
+        {},
+        description='Dotted key → SPEC: "start:stop:count", "log:start:stop:count" or a comma '
+        'list "a,b,c" (values may carry units, e.g. "0 m:12 km:25"); several keys make a full '
+        "grid. `aeroscale sweep --vary KEY=SPEC` adds to these, replacing a key given in both.",
+    )
+    sample: str | None = setting(
+        None,
+        description='"lhs:N" or "sobol:N": draw N points inside the bounds of the varied keys '
+        "instead of the grid (`--sample` replaces it).",
+    )
+    seed: int = setting(
+        0,
+        ge=0,
+        description="Seed of the sample (`--seed` replaces it); the same seed, the same points.",
+    )
+
+    @field_validator("sample")
+    @classmethod
+    def _sample(cls, text: str | None) -> str | None:
+        if text is not None:
+            try:
+                parse_sample(text)
+            except SpecError as exc:
+                raise ValueError(str(exc)) from None
+        return text
+
+    @model_validator(mode="after")
+    def _specs(self) -> StudySettings:
+        for key, text in self.vary.items():
+            try:
+                parse_spec(text, sampled=self.sample is not None)
+            except SpecError as exc:
+                raise ValueError(f"{key}: {exc}") from None
+        return self

@@ -1,0 +1,161 @@
+"""The study table: one row per variant, in variant order, and its CSV and Parquet files.
+
+Columns: the varied dotted keys (numbers in each key's documented unit), the open-loop
+outputs (always), the closed-loop and simulation outputs that any row has (in the order they
+first appear), then ``status`` and ``error``. An output a row does not have (not found, or the
+variant failed) is empty in the CSV and null in Parquet and JSON.
+
+Files are written to a temporary sibling and renamed into place, so a reader never sees a
+half-written table. pyarrow (installed with rerun-sdk) is imported only to write Parquet.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from aeroscale.study.evaluate import OPEN_LOOP_COLUMNS, Outcome
+
+
+@dataclass(frozen=True)
+class Row:
+    """One variant: its index, its varied values and what it produced."""
+
+    index: int
+    values: tuple[float, ...]
+    outcome: Outcome
+
+
+@dataclass(frozen=True)
+class StudyTable:
+    """The finished rows of a study.
+
+    Attributes
+    ----------
+    keys : tuple of str
+        The varied dotted keys.
+    rows : tuple of Row
+        In variant order (a row per finished variant).
+    total : int
+        Number of variants of the study (more than ``len(rows)`` after an interrupt).
+    """
+
+    keys: tuple[str, ...]
+    rows: tuple[Row, ...]
+    total: int
+
+    @classmethod
+    def of(cls, keys: Sequence[str], rows: dict[int, Row], total: int) -> StudyTable:
+        return cls(tuple(keys), tuple(rows[i] for i in sorted(rows)), total)
+
+    def output_names(self) -> list[str]:
+        names = list(OPEN_LOOP_COLUMNS)
+        seen = set(names)
+        for row in self.rows:
+            for name in row.outcome.outputs:
+                if name not in seen:
+                    seen.add(name)
+                    names.append(name)
+        return names
+
+    def columns(self) -> list[str]:
+        return [*self.keys, *self.output_names(), "status", "error"]
+
+    def records(self) -> list[dict[str, Any]]:
+        """One dict per row, every column present (``None`` for an empty cell)."""
+        outputs = self.output_names()
+        out = []
+        for row in self.rows:
+            record: dict[str, Any] = dict(zip(self.keys, row.values, strict=True))
+            for name in outputs:
+                record[name] = _finite(row.outcome.outputs.get(name))
+            record["status"] = row.outcome.status
+            record["error"] = row.outcome.error
+            out.append(record)
+        return out
+
+    def column_data(self) -> dict[str, list[Any]]:
+        """Column name → values, in row order (what recorders draw from)."""
+        records = self.records()
+        return {name: [r[name] for r in records] for name in self.columns()}
+
+    def counts(self) -> dict[str, int]:
+        counts: dict[str, int] = {}
+        for row in self.rows:
+            counts[row.outcome.status] = counts.get(row.outcome.status, 0) + 1
+        return counts
+
+
+def _finite(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def atomic_write(path: Path, write: Any) -> None:
+    """Call ``write(temporary_path)`` and rename the result onto ``path``."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    os.close(handle)
+    try:
+        write(Path(temporary))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is not what a user expects
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def write_csv(table: StudyTable, path: Path) -> None:
+    """``study.csv``: a header row of column names, then one line per row."""
+    columns = table.columns()
+
+    def write(temporary: Path) -> None:
+        with temporary.open("w", newline="") as stream:
+            writer = csv.DictWriter(stream, fieldnames=columns)
+            writer.writeheader()
+            for record in table.records():
+                writer.writerow({k: _cell(v) for k, v in record.items()})
+
+    atomic_write(path, write)
+
+
+def _cell(value: Any) -> Any:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return value
+
+
+def write_parquet(table: StudyTable, path: Path) -> None:
+    """``study.parquet``: the same columns; numbers as float64, flags as bool, text as str."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    data = table.column_data()
+    arrays = {}
+    for name, values in data.items():
+        if name in ("status", "error"):
+            arrays[name] = pa.array(values, type=pa.string())
+        elif (
+            values
+            and all(v is None or isinstance(v, bool) for v in values)
+            and any(isinstance(v, bool) for v in values)
+        ):
+            arrays[name] = pa.array(values, type=pa.bool_())
+        else:
+            arrays[name] = pa.array(
+                [None if v is None else float(v) for v in values], type=pa.float64()
+            )
+    arrow = pa.table(arrays) if arrays else pa.table({})
+    atomic_write(path, lambda temporary: pq.write_table(arrow, temporary))

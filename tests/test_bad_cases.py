@@ -229,11 +229,11 @@ EXPECTED_FIRST_LINE = {
         "34: [aerodynamics] kind: unknown kind \"theodorson\" (did you mean 'theodorsen'?)"
     ),
     "unknown_table.toml": (
-        "45: flutter: unknown table (known: schema, case, section, flow, stability, "
+        "45: flutter: unknown table (known: schema, case, section, flow, stability, study, "
         "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)"
     ),
     "unknown_top_level_key.toml": (
-        "4: version: unknown key (known: schema, case, section, flow, stability, "
+        "4: version: unknown key (known: schema, case, section, flow, stability, study, "
         "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)"
     ),
 }
@@ -345,7 +345,7 @@ def test_every_problem_is_reported_in_file_order_before_anything_runs(
         "(did you mean 'theodorsen'?)",
         "several.toml:38: [approximation] lags: lags must be distinct, got 0.15 twice",
         "several.toml:43: [stability] method: expected 'p' or 'pk', got \"q\"",
-        "several.toml:45: flutter: unknown table (known: schema, case, section, flow, stability, "
+        "several.toml:45: flutter: unknown table (known: schema, case, section, flow, stability, study, "
         "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)",
         "aeroscale: 9 problems in the case; nothing was run",
     ]

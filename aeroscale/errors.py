@@ -15,7 +15,7 @@ EXIT_ANALYSIS = 1
 EXIT_INVALID_CASE = 2
 EXIT_PLUGIN = 3
 EXIT_USAGE = 4
-#: Ctrl-C (SIGINT): the shell convention 128 + 2.
+#: Ctrl-C: the shell convention 128 + SIGINT.
 EXIT_INTERRUPTED = 130
 
 

@@ -345,8 +345,8 @@ def test_every_problem_is_reported_in_file_order_before_anything_runs(
         "(did you mean 'theodorsen'?)",
         "several.toml:38: [approximation] lags: lags must be distinct, got 0.15 twice",
         "several.toml:43: [stability] method: expected 'p' or 'pk', got \"q\"",
-        "several.toml:45: flutter: unknown table (known: schema, case, section, flow, stability, study, "
-        "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)",
+        "several.toml:45: flutter: unknown table (known: schema, case, section, flow, stability, "
+        "study, aerodynamics, approximation, actuator, controller, observer, scaling, simulation)",
         "aeroscale: 9 problems in the case; nothing was run",
     ]
     assert out == ""

@@ -7,6 +7,7 @@ import sys
 from collections.abc import Sequence
 
 from aeroscale.errors import (
+    EXIT_ANALYSIS,
     EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_USAGE,
@@ -46,6 +47,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     try:
         result = command.main(args=args, prog_name="aeroscale", standalone_mode=False)
         code = result if isinstance(result, int) else EXIT_OK
+        if code == EXIT_INTERRUPTED:  # typer turns Ctrl-C into this code without a word
+            print("aeroscale: interrupted", file=sys.stderr)
     except ClickUsageError as exc:
         exc.show()
         code = EXIT_USAGE
@@ -56,10 +59,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         code = int(getattr(exc, "exit_code", EXIT_OK) or 0)
     except Abort:
         print("aeroscale: interrupted", file=sys.stderr)
-        code = EXIT_INTERRUPTED
+        code = EXIT_ANALYSIS
     except KeyboardInterrupt:
         print("aeroscale: interrupted", file=sys.stderr)
-        code = EXIT_INTERRUPTED
+        code = EXIT_ANALYSIS
     except AeroscaleError as exc:
         report(exc)
         code = exc.exit_code

@@ -130,7 +130,7 @@ class DaskCluster:
 
         self._futures = self.client.map(evaluate_task, list(tasks), pure=False)
         where = {future.key: index for future, (index, _) in zip(self._futures, tasks, strict=True)}
-        for future in as_completed(self._futures):
+        for future in as_completed(self._futures, loop=self.client.loop):
             try:
                 yield future.result()
             except Exception as exc:  # a worker lost or killed: that variant failed

@@ -53,6 +53,9 @@ class StudyRun:
         notify = on_row or (lambda row, cached: None)
         tasks: list[Task] = []
         hashes: dict[int, str] = {}
+        #: Variant hash → the other indices that resolve to the same case (e.g. "35 in" and
+        #: "0.889 m"): evaluated once.
+        same: dict[str, list[int]] = {}
         for index, point in enumerate(self.plan.points):
             if index in self.rows:
                 continue
@@ -65,15 +68,20 @@ class StudyRun:
             cached = self.cache.get(key) if self.cache is not None else None
             if cached is not None:
                 self._finish(Row(index, point, cached), notify, cached=True)
-                continue
-            hashes[index] = key
-            tasks.append((index, case))
+            elif key in same:
+                same[key].append(index)
+            else:
+                same[key] = []
+                hashes[index] = key
+                tasks.append((index, case))
         try:
             for index, outcome in executor.run(tasks):
                 self.evaluated += 1
+                key = hashes[index]
                 if self.cache is not None:
-                    self.cache.put(hashes[index], outcome)
-                self._finish(Row(index, self.plan.points[index], outcome), notify, cached=False)
+                    self.cache.put(key, outcome)
+                for twin in (index, *same[key]):
+                    self._finish(Row(twin, self.plan.points[twin], outcome), notify, cached=False)
         finally:
             executor.close()
         return self.table()

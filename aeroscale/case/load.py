@@ -368,3 +368,15 @@ def _resolved_settings(
     if simulations:
         out["simulation"] = [s.model_dump(mode="json", exclude_none=True) for s in simulations]
     return out
+
+
+def load_composition(
+    composition: Composition, registry: Registry | None = None, path: Path | None = None
+) -> Case:
+    """Validate an already composed case (see :func:`aeroscale.case.compose.compose_layers`).
+
+    A study composes its base's ``extends`` chain once and each variant's modifiers over it
+    (:mod:`aeroscale.study.variant`): reading and parsing the files again for every variant
+    would double the cost of loading one (docs/performance.md).
+    """
+    return _validate(composition, registry, path)

@@ -109,7 +109,7 @@ def sweep_command(
         parts = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
         print(
             f"{table.total} variants ({parts}); {run.evaluated} computed, "
-            f"{table.total - run.evaluated} from the cache or invalid, in {seconds:.1f} s"
+            f"{run.from_cache} from the cache, in {seconds:.1f} s"
         )
         print("written: " + ", ".join(str(p) for p in written.values()))
     return _exit_code(table, json_only)

@@ -36,7 +36,9 @@ class StudyRun:
     rows : dict
         Variant index → finished row.
     evaluated : int
-        Variants the engine was run for (not from the cache).
+        Variants the engine was run for.
+    from_cache : int
+        Rows taken from the cache.
     """
 
     plan: StudyPlan
@@ -44,6 +46,7 @@ class StudyRun:
     cache: ResultCache | None = None
     rows: dict[int, Row] = field(default_factory=dict)
     evaluated: int = 0
+    from_cache: int = 0
 
     def table(self) -> StudyTable:
         return StudyTable.of(self.plan.names, self.rows, len(self.plan.points))
@@ -56,17 +59,19 @@ class StudyRun:
         #: Variant hash → the other indices that resolve to the same case (e.g. "35 in" and
         #: "0.889 m"): evaluated once.
         same: dict[str, list[int]] = {}
+        origins = {axis.key: axis.origin for axis in self.plan.axes}
         for index, point in enumerate(self.plan.points):
             if index in self.rows:
                 continue
             try:
-                case = self.loader.load(self.plan.values(point))
+                case = self.loader.load(self.plan.values(point), origins)
             except CaseError as error:
                 self._finish(Row(index, point, error_outcome(error)), notify, cached=False)
                 continue
             key = variant_hash(case)
             cached = self.cache.get(key) if self.cache is not None else None
             if cached is not None:
+                self.from_cache += 1
                 self._finish(Row(index, point, cached), notify, cached=True)
             elif key in same:
                 same[key].append(index)

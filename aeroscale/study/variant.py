@@ -1,49 +1,56 @@
-"""Load one variant of a study: the base case with some dotted keys set.
+"""Load one variant of a study: the base case with some dotted keys modified.
 
-This is the only place a study turns (case file, {dotted key: value}) into a :class:`Case`;
-everything else in :mod:`aeroscale.study` works on loaded cases.
+This is the only place a study turns (case file, {dotted key: value}) into a :class:`Case`.
+The variant is exactly what ``aeroscale run CASE --set KEY=VALUE ...`` would load: the base's
+``extends`` chain with the values applied as modifiers (:mod:`aeroscale.case.compose`), so a
+problem with a varied value names the ``--vary`` option (or the ``[study]`` line) that made it.
+
+The chain is read and parsed once, when the loader is made; each variant only merges its
+modifiers over it and validates the result. Measured (docs/performance.md): 0.45 ms a variant
+this way against 1.0 ms through ``load_case`` (which reads and parses the files again).
 """
 
 from __future__ import annotations
 
-import copy
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
-from aeroscale.case.load import _resolve, load_case
-from aeroscale.case.locate import LineLocator
+from aeroscale.case.compose import Modifier, compose_layers, parse_layer, read_chain, read_text
+from aeroscale.case.load import load_case, load_composition
 from aeroscale.case.model import Case
-from aeroscale.case.problems import ProblemCollector
 from aeroscale.registry import Registry
 
 
 class VariantLoader:
-    """Loads variants of one base case file, reading and parsing the file once.
+    """Loads variants of one base case file, reading and parsing its chain once.
 
     Parameters
     ----------
     path : Path
         The base case file.
     registry : Registry
+
+    Raises
+    ------
+    CaseError
+        If the base case itself is not valid.
     """
 
     def __init__(self, path: Path, registry: Registry):
         self.path = Path(path)
         self.registry = registry
         self.base: Case = load_case(self.path, registry)
-        self._text = self.path.read_bytes().decode("utf-8-sig")
-        self._document = tomllib.loads(self._text)
+        label = str(self.path)
+        self._layers = read_chain(parse_layer(read_text(self.path, label), label, self.path))
 
-    def load(self, values: Mapping[str, Any], origin: str = "--vary") -> Case:
-        """The base case with each dotted key of ``values`` set (raises ``CaseError``)."""
-        document = copy.deepcopy(self._document)
-        for key, value in values.items():
-            *tables, last = key.split(".")
-            node = document
-            for table in tables:
-                node = node.setdefault(table, {})
-            node[last] = value
-        collector = ProblemCollector(str(self.path), LineLocator(self._text), document)
-        return _resolve(document, collector, self.registry, self.path)
+    def load(self, values: Mapping[str, float | int], origins: Mapping[str, str]) -> Case:
+        """The base case with each dotted key of ``values`` set (raises ``CaseError``).
+
+        ``origins`` names, per key, how a problem with its value is reported (e.g.
+        ``--vary section.mass_ratio=-5,20``).
+        """
+        modifiers = [
+            Modifier(key, value, f"{origins[key]} (value {value:g})")
+            for key, value in values.items()
+        ]
+        return load_composition(compose_layers(self._layers, modifiers), self.registry, self.path)

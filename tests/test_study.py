@@ -26,9 +26,12 @@ from aeroscale.study.spec import (
     parse_spec,
     resolve_axis,
 )
-from tests.conftest import CASES
+from tests.conftest import CASES, ROOT
 
 BASE = CASES / "presente2001" / "incompressible.toml"
+#: The same case written out in full (no extends): single runs edit its text, independently of
+#: the modifiers a study applies.
+FULL = ROOT / "tests" / "fixtures" / "presente2001_full" / "incompressible.toml"
 
 
 def _cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
@@ -241,7 +244,7 @@ def test_sweep_table_equals_single_runs(tmp_path, capsys):
     assert "3 variants (3 ok)" in out
     rows = _rows(folder)
     assert [float(r["section.mass_ratio"]) for r in rows] == [10.0, 25.6, 40.0]
-    text = BASE.read_text()
+    text = FULL.read_text()
     assert "mass_ratio = 25.6" in text
     for row in rows:
         single = tmp_path / f"mu{row['section.mass_ratio']}.toml"
@@ -428,7 +431,7 @@ def test_missing_dask_extra_is_a_usage_error(tmp_path, capsys, monkeypatch):
 
 def _with_study(tmp_path: Path, study: str) -> Path:
     case = tmp_path / "studied.toml"
-    case.write_text(BASE.read_text() + "\n[study]\n" + study)
+    case.write_text(FULL.read_text() + "\n[study]\n" + study)
     return case
 
 
@@ -581,7 +584,7 @@ def test_a_foreign_folder_is_never_written_into(tmp_path, capsys):
 
 def test_an_invalid_base_case_exits_2(tmp_path, capsys):
     case = tmp_path / "broken.toml"
-    case.write_text(BASE.read_text().replace("mass_ratio = 25.6", "mass_ratio = -1"))
+    case.write_text(FULL.read_text().replace("mass_ratio = 25.6", "mass_ratio = -1"))
     code, _, err = _cli(
         _sweep(tmp_path / "s", "--vary", "section.damping_ratio=0,0.01", case=case), capsys
     )

@@ -63,7 +63,7 @@ def load_case(
     PluginError
         If a requested kind is claimed by two plugins.
     """
-    return _validate(compose(path, modifiers), registry, Path(path))
+    return validate_composition(compose(path, modifiers), registry, Path(path))
 
 
 def load_case_text(
@@ -76,10 +76,19 @@ def load_case_text(
 ) -> Case:
     """Validate case-file source text (see :func:`load_case`); ``extends`` is relative to
     ``path``'s folder (the working folder without one)."""
-    return _validate(compose_text(text, label, path, modifiers), registry, path)
+    return validate_composition(compose_text(text, label, path, modifiers), registry, path)
 
 
-def _validate(composition: Composition, registry: Registry | None, path: Path | None) -> Case:
+def validate_composition(
+    composition: Composition, registry: Registry | None = None, path: Path | None = None
+) -> Case:
+    """Validate a composed document (:mod:`aeroscale.case.compose`) into a :class:`Case`.
+
+    For many variants of one case, read its chain once and compose each variant::
+
+        layers = read_chain(parse_layer(read_text(path, label), label, path))
+        case = validate_composition(compose_layers(layers, modifiers), registry, path)
+    """
     if registry is None:
         from aeroscale.plugins import default_registry
 
@@ -368,15 +377,3 @@ def _resolved_settings(
     if simulations:
         out["simulation"] = [s.model_dump(mode="json", exclude_none=True) for s in simulations]
     return out
-
-
-def load_composition(
-    composition: Composition, registry: Registry | None = None, path: Path | None = None
-) -> Case:
-    """Validate an already composed case (see :func:`aeroscale.case.compose.compose_layers`).
-
-    A study composes its base's ``extends`` chain once and each variant's modifiers over it
-    (:mod:`aeroscale.study.variant`): reading and parsing the files again for every variant
-    would double the cost of loading one (docs/performance.md).
-    """
-    return _validate(composition, registry, path)

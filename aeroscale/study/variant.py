@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from aeroscale.case.compose import Modifier, compose_layers, parse_layer, read_chain, read_text
-from aeroscale.case.load import load_case, load_composition
+from aeroscale.case.load import load_case, validate_composition
 from aeroscale.case.model import Case
 from aeroscale.registry import Registry
 
@@ -53,4 +53,5 @@ class VariantLoader:
             Modifier(key, value, f"{origins[key]} (value {value:g})")
             for key, value in values.items()
         ]
-        return load_composition(compose_layers(self._layers, modifiers), self.registry, self.path)
+        composition = compose_layers(self._layers, modifiers)
+        return validate_composition(composition, self.registry, self.path)

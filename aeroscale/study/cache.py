@@ -67,6 +67,7 @@ class ResultCache:
                 outputs=dict(data["outputs"]),
                 error=data.get("error"),
                 exit_code=int(data.get("exit_code", 0)),
+                notes=tuple(data.get("notes", ())),
             )
         except (OSError, ValueError, KeyError, TypeError):
             return None
@@ -81,6 +82,7 @@ class ResultCache:
             "outputs": outcome.outputs,
             "error": outcome.error,
             "exit_code": outcome.exit_code,
+            "notes": list(outcome.notes),
         }
         handle, temporary = tempfile.mkstemp(dir=self.folder, suffix=".part")
         try:

@@ -10,7 +10,9 @@ Column names (documented in ``docs/studies.md``), all from the results document 
   ``closed_loop@r.max_real_part`` and ``closed_loop@r.stable``;
 * per simulation NAME and speed ratio r: ``NAME@r.peak_plunge``, ``.peak_pitch`` (rad),
   ``.peak_flap`` (rad), ``.peak_flap_rate`` (rad/s), ``.peak_hinge_moment`` (N·m/m),
-  ``.average_power`` (W/m), ``.saturated``.
+  ``.average_power`` (W/m), ``.saturated``;
+
+then ``notes`` (the run's notes, joined by ``"; "``), ``status`` and ``error``.
 """
 
 from __future__ import annotations
@@ -65,6 +67,8 @@ class Outcome:
         The one-line message the CLI would print for this variant alone.
     exit_code : int
         The exit code ``aeroscale run`` would give this variant.
+    notes : tuple of str
+        The run's notes (e.g. "flutter: no subsonic matched point ...").
     cacheable : bool
         The same resolved variant always gives this outcome: a result, an invalid case or a
         failed analysis; not a plugin failure or an unexpected error, which may be transient.
@@ -74,6 +78,7 @@ class Outcome:
     outputs: dict[str, Value] = field(default_factory=dict)
     error: str | None = None
     exit_code: int = 0
+    notes: tuple[str, ...] = ()
     cacheable: bool = True
 
 
@@ -109,7 +114,7 @@ def evaluate(case: Case) -> Outcome:
     except Exception as error:  # a bug in one variant must not lose the rest of a study
         message = f"internal error: {type(error).__name__}: {error}"
         return Outcome(FAILED, error=message, exit_code=EXIT_ANALYSIS, cacheable=False)
-    return Outcome(OK, outputs=row_outputs(document))
+    return Outcome(OK, outputs=row_outputs(document), notes=tuple(document.get("notes", ())))
 
 
 def row_outputs(document: dict[str, Any]) -> dict[str, Value]:

@@ -2,8 +2,8 @@
 
 Columns: the varied dotted keys (numbers in each key's documented unit), the open-loop
 outputs (always), the closed-loop and simulation outputs that any row has (in the order they
-first appear), then ``status`` and ``error``. An output a row does not have (not found, or the
-variant failed) is empty in the CSV and null in Parquet and JSON.
+first appear), then ``notes``, ``status`` and ``error``. An output a row does not have (not
+found, or the variant failed) is empty in the CSV and null in Parquet and JSON.
 
 Files are written to a temporary sibling and renamed into place, so a reader never sees a
 half-written table. pyarrow (installed with rerun-sdk) is imported only to write Parquet.
@@ -21,6 +21,9 @@ from pathlib import Path
 from typing import Any
 
 from aeroscale.study.evaluate import OPEN_LOOP_COLUMNS, Outcome
+
+#: The last columns, text.
+TEXT_COLUMNS = ("notes", "status", "error")
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,7 @@ class StudyTable:
         return names
 
     def columns(self) -> list[str]:
-        return [*self.keys, *self.output_names(), "status", "error"]
+        return [*self.keys, *self.output_names(), *TEXT_COLUMNS]
 
     def records(self) -> list[dict[str, Any]]:
         """One dict per row, every column present (``None`` for an empty cell)."""
@@ -75,6 +78,7 @@ class StudyTable:
             record: dict[str, Any] = dict(zip(self.keys, row.values, strict=True))
             for name in outputs:
                 record[name] = _finite(row.outcome.outputs.get(name))
+            record["notes"] = "; ".join(row.outcome.notes) or None
             record["status"] = row.outcome.status
             record["error"] = row.outcome.error
             out.append(record)
@@ -145,7 +149,7 @@ def write_parquet(table: StudyTable, path: Path) -> None:
     data = table.column_data()
     arrays = {}
     for name, values in data.items():
-        if name in ("status", "error"):
+        if name in TEXT_COLUMNS:
             arrays[name] = pa.array(values, type=pa.string())
         elif (
             values

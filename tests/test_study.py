@@ -609,3 +609,59 @@ def test_study_recording_and_figure(tmp_path, capsys):
     assert code == 0
     paths = {chunk.entity_path for chunk in RrdReader(folder / "study.rrd").stream().to_chunks()}
     assert "/study/flutter_speed" in paths and "/study/flutter_mach" in paths
+
+
+CONTROL = """
+[actuator]
+kind = "flap"
+max_deflection = "4 deg"
+max_rate = "90 deg/s"
+max_hinge_moment = "729.3 lbf*in/in"
+
+[controller]
+kind = "lqr"
+cost_ratio = 100.0
+
+[[simulation]]
+name = "case-I"
+disturbance = { kind = "pitch-rate", value = "10 deg/s" }
+speed_ratios = [1.025]
+duration = 60.0
+"""
+
+
+def test_closed_loop_and_simulation_columns(tmp_path, capsys):
+    case = tmp_path / "control.toml"
+    # 20 speeds in the loci (not 200): the closed-loop locus designs a gain at each speed.
+    text = FULL.read_text().replace('method = "p"', 'method = "p"\nsteps = 20')
+    case.write_text(text + CONTROL)
+    folder = tmp_path / "study"
+    code, _, err = _cli(_sweep(folder, "--vary", "controller.cost_ratio=10,100", case=case), capsys)
+    assert code == 0, err
+    rows = _rows(folder)
+    columns = list(rows[0])
+    simulated = [f"case-I@1.025.{name}" for name in evaluate_module.SIMULATION_FIGURES]
+    assert columns == [
+        "controller.cost_ratio",
+        *evaluate_module.OPEN_LOOP_COLUMNS,
+        "closed_loop@1.025.max_real_part",
+        "closed_loop@1.025.stable",
+        *simulated,
+        "notes",
+        "status",
+        "error",
+    ]
+    code, out, _ = _cli(
+        ["run", str(case), "--json", "--no-record", "-o", str(tmp_path / "r")], capsys
+    )
+    document = json.loads(out)
+    for row, ratio in zip(rows, ("10.0", "100.0"), strict=True):
+        assert row["controller.cost_ratio"] == ratio
+    # the case file's own cost_ratio (100) is the second variant: the same figures
+    (closed,) = document["closed_loop"]
+    assert float(rows[1]["closed_loop@1.025.max_real_part"]) == closed["max_real_part"]
+    assert rows[1]["closed_loop@1.025.stable"] == ("true" if closed["stable"] else "false")
+    (simulation,) = document["simulations"]
+    assert float(rows[1]["case-I@1.025.peak_pitch"]) == simulation["peak_pitch"]
+    # a different weight is a different design: the figures differ
+    assert rows[0]["case-I@1.025.peak_pitch"] != rows[1]["case-I@1.025.peak_pitch"]

@@ -48,7 +48,7 @@ OK, INVALID, FAILED = "ok", "invalid", "failed"
 
 #: Bumped when the columns or their meaning change, so cached rows of an older layout are
 #: not reused.
-ROW_FORMAT = 1
+ROW_FORMAT = 2
 
 Value = float | bool | None
 

@@ -16,9 +16,12 @@ take at most 2 minutes on 2 cores.
 from __future__ import annotations
 
 import itertools
+import statistics
 import subprocess
 import sys
 import tempfile
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 from _timing import median_seconds, report
@@ -26,6 +29,19 @@ from _timing import median_seconds, report
 ROOT = Path(__file__).resolve().parent.parent
 AEROSCALE = Path(sys.executable).with_name("aeroscale")
 CASE = ROOT / "cases" / "presente2001" / "incompressible.toml"
+
+
+def median_cpu_seconds(work: Callable[[], object], repeats: int, warmup: int = 1) -> float:
+    """Median CPU time (``time.process_time``) of ``work()``: on a machine shared with other
+    work the wall time counts the waiting too, the CPU time much less so."""
+    for _ in range(warmup):
+        work()
+    samples = []
+    for _ in range(repeats):
+        start = time.process_time()
+        work()
+        samples.append(time.process_time() - start)
+    return statistics.median(samples)
 
 
 def per_variant() -> None:
@@ -55,8 +71,13 @@ def per_variant() -> None:
     cases = [load() for _ in range(20)]
     queue = itertools.cycle(cases)
     report(
-        "engine per variant (Theodorsen, p method, 3-DOF, 4 lags)",
+        "engine per variant (Theodorsen, p method, 3-DOF, 4 lags), wall",
         median_seconds(lambda: evaluate(next(queue)), 40, warmup=3),
+        0.020,
+    )
+    report(
+        "  … CPU time",
+        median_cpu_seconds(lambda: evaluate(next(queue)), 40, warmup=3),
         0.020,
     )
 

@@ -78,6 +78,7 @@ class LocalPool:
     def __init__(self, jobs: int):
         self.jobs = jobs
         self._pool: Any = None
+        self._futures: list[Any] = []
 
     def run(self, tasks: Sequence[Task]) -> Iterator[tuple[int, Outcome]]:
         from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -88,17 +89,30 @@ class LocalPool:
             max_workers=self.jobs, mp_context=context, initializer=_ignore_interrupts
         )
         size = max(1, min(MAX_BATCH, math.ceil(len(tasks) / (self.jobs * 16))))
-        futures = [
+        self._futures = [
             self._pool.submit(evaluate_batch, tasks[i : i + size])
             for i in range(0, len(tasks), size)
         ]
-        for future in as_completed(futures):
+        for future in as_completed(self._futures):
             yield from future.result()
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = None
+        """Shut the pool down; after an interrupt, stop the workers at once.
+
+        Batches already handed to a worker would otherwise run to the end before the process
+        can exit (seconds for a big study), and their results would be thrown away.
+        """
+        if self._pool is None:
+            return
+        unfinished = any(not f.done() for f in self._futures)
+        # The pool's own table of its worker processes (Python 3.14 has terminate_workers());
+        # shutdown() forgets it, so it is read first.
+        workers = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=not unfinished, cancel_futures=True)
+        if unfinished:
+            for process in workers:
+                process.terminate()
+        self._pool = None
 
 
 class DaskCluster:

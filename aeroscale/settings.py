@@ -177,6 +177,8 @@ def _type_name(annotation: Any) -> str:
         return " or ".join(names) + (" (optional)" if optional else "")
     if origin is list:
         return f"list of {_type_name(args[0])}" if args else "list"
+    if origin is dict:
+        return f"table of {_type_name(args[1])}" if args else "table"
     if origin is typing.Annotated:
         return _type_name(args[0])
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):

@@ -100,6 +100,14 @@ and `mass_per_span`.
 """
 
 
+#: A paragraph under a core table's heading, for what its rows cannot say.
+TABLE_NOTES = {
+    "study": "A parameter study of this case, run by `aeroscale sweep` (see `docs/studies.md`); "
+    "`aeroscale run` ignores it. `vary` is an inline table of quoted dotted keys, e.g. "
+    '`vary = { "section.mass_ratio" = "10:50:5", "flow.altitude" = "0 m:12 km:25" }`.',
+}
+
+
 def _table(model: type[Settings]) -> list[str]:
     rows = describe_settings(model)
     if not rows:
@@ -119,6 +127,8 @@ def reference_markdown(registry: Registry) -> str:
     lines += ["## Core tables", ""]
     for name, (model, required) in CORE_TABLES.items():
         lines += [f"### `[{name}]`" + (" (required)" if required else ""), ""]
+        if name in TABLE_NOTES:
+            lines += [TABLE_NOTES[name], ""]
         lines += _table(model)
         for sub, sub_model in nested_tables(model).items():
             lines += [f"#### `[{name}.{sub}]`", ""]

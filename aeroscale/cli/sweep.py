@@ -81,7 +81,8 @@ def sweep_command(
     started = time.perf_counter()
     try:
         table = run.run(runner, progress.update)
-    except KeyboardInterrupt:
+    except BaseException:  # Ctrl-C (KeyboardInterrupt, or a signal's own exception), a lost
+        # cluster, a plugin failure: keep every finished row, then let main report it
         progress.stop()
         table = run.table()
         written = write_tables(table, output)

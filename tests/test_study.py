@@ -665,3 +665,35 @@ def test_closed_loop_and_simulation_columns(tmp_path, capsys):
     assert float(rows[1]["case-I@1.025.peak_pitch"]) == simulation["peak_pitch"]
     # a different weight is a different design: the figures differ
     assert rows[0]["case-I@1.025.peak_pitch"] != rows[1]["case-I@1.025.peak_pitch"]
+
+
+def test_an_altitude_study_changes_only_the_air(tmp_path, capsys):
+    """The wing fixed by its mass per span, the ICAO atmosphere at two altitudes.
+
+    Theodorsen's loads do not depend on Mach, so V̄_F depends on μ alone: the variant at 3 km
+    must equal a sea-level run with μ = 25.6 · ρ(0)/ρ(3 km), ρ from the ICAO table (1.2250 and
+    0.90925 kg/m³, five digits: μ to 1e-5, so V̄_F to about that; tolerance 1e-4). Its Mach
+    number is V_F over the table's a(3 km) = 328.584 m/s (six digits; tolerance 1e-5).
+    """
+    wing = FULL.read_text().replace("mass_ratio = 25.6", 'mass_per_span = "77.8627 kg/m"')
+    wing = wing.replace('atmosphere = "sea-level"', 'atmosphere = "isa"\naltitude = "0 m"')
+    case = tmp_path / "wing.toml"
+    case.write_text(wing)
+    folder = tmp_path / "study"
+    code, _, err = _cli(_sweep(folder, "--vary", "flow.altitude=0 m,3 km", case=case), capsys)
+    assert code == 0, err
+    sea, high = _rows(folder)
+    assert (sea["flow.altitude"], high["flow.altitude"]) == ("0.0", "3000.0")
+    heavier = tmp_path / "heavier.toml"
+    heavier.write_text(
+        FULL.read_text().replace("mass_ratio = 25.6", f"mass_ratio = {25.6 * 1.225 / 0.90925}")
+    )
+    code, out, _ = _cli(
+        ["run", str(heavier), "--json", "--no-record", "-o", str(tmp_path / "r")], capsys
+    )
+    flutter = json.loads(out)["open_loop"]["flutter"]
+    assert float(high["flutter_speed"]) == pytest.approx(flutter["speed"], rel=1e-4)
+    assert float(high["flutter_speed"]) > float(sea["flutter_speed"])  # lighter air, larger μ
+    assert float(high["flutter_mach"]) == pytest.approx(
+        float(high["flutter_speed_si"]) / 328.584, rel=1e-5
+    )

@@ -697,3 +697,20 @@ def test_an_altitude_study_changes_only_the_air(tmp_path, capsys):
     assert float(high["flutter_mach"]) == pytest.approx(
         float(high["flutter_speed_si"]) / 328.584, rel=1e-5
     )
+
+
+def test_an_inherited_study_table_is_reported_at_the_base(tmp_path, capsys, count_engine):
+    base = _with_study(tmp_path, 'vary = { "section.mass_ratoi" = "10,20" }\n')
+    line = base.read_text().splitlines().index('vary = { "section.mass_ratoi" = "10,20" }') + 1
+    derived = tmp_path / "derived.toml"
+    derived.write_text(f'schema = 1\nextends = "{base.name}"\n\n[case]\nname = "derived"\n')
+    code, _, err = _cli(_sweep(tmp_path / "s", case=derived), capsys)
+    assert code == 2
+    assert f"{base}:{line}: [study] vary: section.mass_ratoi: unknown key" in err
+    assert "derived.toml" in err  # the file that pulled the table in
+    # a --vary of the same key replaces the table's entry: its problem is then the option's
+    code, _, _ = _cli(
+        _sweep(tmp_path / "s", "--vary", "section.mass_ratoi=1", case=derived), capsys
+    )
+    assert code == 4
+    assert count_engine[0] == 0

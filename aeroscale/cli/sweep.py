@@ -9,8 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from aeroscale.errors import CaseError, Problem, UsageError
-from aeroscale.study.plan import VaryEntry
+from aeroscale.errors import UsageError
 
 
 def sweep_command(
@@ -37,40 +36,24 @@ def sweep_command(
         write_plots,
         write_tables,
     )
-    from aeroscale.study.plan import plan_study
+    from aeroscale.study.plan import merge_entries, option_entry, plan_study, table_entries
     from aeroscale.study.runner import StudyRun
     from aeroscale.study.settings import StudySettings
-    from aeroscale.study.spec import SpecError, parse_sample, split_vary
+    from aeroscale.study.spec import SpecError, parse_sample
     from aeroscale.study.variant import VariantLoader
 
     registry = default_registry()
     loader = VariantLoader(path, registry)
     study = StudySettings.model_validate(loader.base.settings.get("study", {}))
-    entries = _file_entries(path, study.vary)
-    for text in vary:
-        try:
-            key, spec = split_vary(text)
-        except SpecError as exc:
-            raise UsageError(
-                f"--vary {text}: {exc} (e.g. --vary section.mass_ratio=10:50:5)"
-            ) from None
-        if any(e.key == key and e.origin.startswith("--vary") for e in entries):
-            raise UsageError(f"--vary {text}: {key} is varied twice on the command line")
-        entry = VaryEntry(key, spec, f"--vary {text}", _option_failure(f"--vary {text}"))
-        entries = [entry if e.key == key else e for e in entries]
-        if entry not in entries:
-            entries.append(entry)
+    options = [option_entry(text) for text in vary]
+    entries = merge_entries(table_entries(loader.base, study.vary), options)
     sample_text = sample if sample is not None else study.sample
     try:
         drawn = parse_sample(sample_text) if sample_text is not None else None
     except SpecError as exc:
         raise UsageError(f"--sample {sample_text}: {exc}") from None
     plan = plan_study(
-        loader.base,
-        entries,
-        drawn,
-        seed if seed is not None else study.seed,
-        allow_large=yes,
+        loader.base, entries, drawn, seed if seed is not None else study.seed, allow_large=yes
     )
     check_study_folder(output)
     recorders = _recorders(registry, record, figures)
@@ -113,51 +96,14 @@ def sweep_command(
             f"{run.from_cache} from the cache, in {seconds:.1f} s"
         )
         print("written: " + ", ".join(str(p) for p in written.values()))
-    return _exit_code(table, json_only)
-
-
-def _exit_code(table: Any, quiet: bool) -> int:
-    from aeroscale.errors import EXIT_ANALYSIS, EXIT_INVALID_CASE, EXIT_OK
-    from aeroscale.study.evaluate import INVALID, OK
-
-    failed = [row for row in table.rows if row.outcome.status != OK]
-    if not failed:
-        return EXIT_OK
-    first = failed[0].outcome.error
-    if not quiet or len(failed) == len(table.rows):
+    failed = table.failures()
+    if failed:
         print(
-            f"aeroscale: {len(failed)} of {len(table.rows)} variants failed; the first: {first}",
+            f"aeroscale: {len(failed)} of {len(table.rows)} variants failed; "
+            f"the first: {failed[0].outcome.error}",
             file=sys.stderr,
         )
-    if len(failed) < len(table.rows):
-        return EXIT_OK
-    every_invalid = all(row.outcome.status == INVALID for row in failed)
-    return EXIT_INVALID_CASE if every_invalid else EXIT_ANALYSIS
-
-
-def _option_failure(origin: str) -> Any:
-    def fail(message: str, hint: str | None) -> UsageError:
-        return UsageError(f"{origin}: {message}" + (f" ({hint})" if hint else ""))
-
-    return fail
-
-
-def _file_entries(path: Path, vary: dict[str, str]) -> list[VaryEntry]:
-    """The [study] table's entries; a problem with one names the file's line."""
-    if not vary:
-        return []
-    from aeroscale.case.locate import LineLocator
-
-    locator = LineLocator(path.read_bytes().decode("utf-8-sig"))
-    line = locator.line(("study", "vary")) or locator.line(("study",))
-
-    def failure(key: str) -> Any:
-        def fail(message: str, hint: str | None) -> CaseError:
-            return CaseError([Problem(f"{key}: {message}", str(path), line, "study", "vary", hint)])
-
-        return fail
-
-    return [VaryEntry(k, v, f"{path}:{line}: [study] vary", failure(k)) for k, v in vary.items()]
+    return table.exit_code()
 
 
 def _recorders(registry: Any, record: bool, figures: bool) -> list[Any]:

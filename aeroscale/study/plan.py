@@ -10,14 +10,16 @@ only for N a power of two; another N is allowed (SciPy's balance warning is sile
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from aeroscale.case.compose import Origin
 from aeroscale.case.model import Case
-from aeroscale.errors import AeroscaleError, UsageError
+from aeroscale.errors import AeroscaleError, CaseError, Problem, UsageError
 from aeroscale.study.keys import KeyProblem, VariedKey, varied_key
 from aeroscale.study.spec import (
     MAX_VARIANTS,
@@ -76,6 +78,68 @@ class StudyPlan:
     @property
     def is_grid(self) -> bool:
         return self.sample is None
+
+
+def option_entry(text: str) -> VaryEntry:
+    """A ``--vary KEY=SPEC`` option; a problem with it is a usage error naming the option."""
+    from aeroscale.study.spec import split_vary
+
+    origin = f"--vary {text}"
+
+    def fail(message: str, hint: str | None) -> UsageError:
+        return UsageError(f"{origin}: {message}" + (f" ({hint})" if hint else ""))
+
+    try:
+        key, spec = split_vary(text)
+    except SpecError as exc:
+        raise fail(str(exc), "e.g. --vary section.mass_ratio=10:50:5") from None
+    return VaryEntry(key, spec, origin, fail)
+
+
+def table_entries(case: Case, vary: dict[str, str]) -> list[VaryEntry]:
+    """The entries of a case's ``[study] vary`` table; a problem with one is a case error at
+    the file and line that wrote it (a base file's, when the table is inherited)."""
+    entries = []
+    for key, spec in vary.items():
+        origin = case.origins.get(("study", "vary", key)) or case.origins.get(("study", "vary"))
+        name = origin.format() if origin else "[study]"
+        entries.append(VaryEntry(key, spec, f"{name}: [study] vary", _table_failure(key, origin)))
+    return entries
+
+
+def _table_failure(key: str, origin: Origin | None) -> Fail:
+    def fail(message: str, hint: str | None) -> CaseError:
+        problem = Problem(f"{key}: {message}", section="study", key="vary", hint=hint)
+        if origin is not None:
+            problem = dataclasses.replace(
+                problem, file=origin.file, line=origin.line, via=origin.via
+            )
+        return CaseError([problem])
+
+    return fail
+
+
+def merge_entries(table: Sequence[VaryEntry], options: Sequence[VaryEntry]) -> list[VaryEntry]:
+    """The command line over the file: an option's key given in the table replaces that entry
+    (in the table's place); other options are appended in their order.
+
+    Raises
+    ------
+    UsageError
+        A key given twice on the command line.
+    """
+    entries = list(table)
+    seen: set[str] = set()
+    for option in options:
+        if option.key in seen:
+            raise option.fail(f"{option.key} is varied twice on the command line", None)
+        seen.add(option.key)
+        place = [i for i, e in enumerate(entries) if e.key == option.key]
+        if place:
+            entries[place[0]] = option
+        else:
+            entries.append(option)
+    return entries
 
 
 def plan_study(

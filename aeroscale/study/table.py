@@ -89,6 +89,23 @@ class StudyTable:
         records = self.records()
         return {name: [r[name] for r in records] for name in self.columns()}
 
+    def exit_code(self) -> int:
+        """0 when any variant succeeded (or there were none); otherwise 2 when every variant is
+        an invalid case (the study itself is wrong), else 1 (the analyses failed)."""
+        from aeroscale.errors import EXIT_ANALYSIS, EXIT_INVALID_CASE, EXIT_OK
+        from aeroscale.study.evaluate import INVALID, OK
+
+        if not self.rows or any(row.outcome.status == OK for row in self.rows):
+            return EXIT_OK
+        if all(row.outcome.status == INVALID for row in self.rows):
+            return EXIT_INVALID_CASE
+        return EXIT_ANALYSIS
+
+    def failures(self) -> list[Row]:
+        from aeroscale.study.evaluate import OK
+
+        return [row for row in self.rows if row.outcome.status != OK]
+
     def counts(self) -> dict[str, int]:
         counts: dict[str, int] = {}
         for row in self.rows:

@@ -122,21 +122,31 @@ def sweep(
         list[str] | None,
         typer.Option(
             "--vary",
+            metavar="KEY=SPEC",
             help="KEY=SPEC, SPEC start:stop:count, log:start:stop:count or a,b,c (repeat for "
             "a grid; adds to the case's [study], replacing a key given in both).",
         ),
     ] = None,
     sample: Annotated[
         str | None,
-        typer.Option("--sample", help="lhs:N or sobol:N points inside the bounds, not a grid."),
+        typer.Option(
+            "--sample",
+            metavar="lhs:N|sobol:N",
+            help="lhs:N or sobol:N points inside the bounds, not a grid.",
+        ),
     ] = None,
-    seed: Annotated[int | None, typer.Option("--seed", help="Seed of --sample.")] = None,
+    seed: Annotated[
+        int | None, typer.Option("--seed", metavar="S", help="Seed of --sample.")
+    ] = None,
     jobs: Annotated[
-        int | None, typer.Option("--jobs", "-j", help="Worker processes (default: cores).")
+        int | None,
+        typer.Option("--jobs", "-j", metavar="N", help="Worker processes (default: cores)."),
     ] = None,
     scheduler: Annotated[
         str | None,
-        typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT."),
+        typer.Option(
+            "--scheduler", metavar="tcp://HOST:PORT", help="Run on a Dask cluster: tcp://HOST:PORT."
+        ),
     ] = None,
     yes: Annotated[
         bool, typer.Option("--yes", help="Run a study above the variant limit (100 000).")

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from aeroscale.case.compose import Modifier, compose, parse_modifier
-from aeroscale.case.load import load_case
+from aeroscale.case.load import load_case, validate_composition
 from aeroscale.errors import CaseError, UsageError
 from tests.conftest import CASES, FULL_CASES
 
@@ -121,6 +121,39 @@ def test_schema_and_extends_are_not_inherited(tmp_path):
     ]
 
 
+def test_a_transform_runs_before_each_derived_files_own_tables(tmp_path):
+    from aeroscale.case.compose import Composition, Layer, merge
+
+    seen: list[tuple[str, float]] = []
+
+    def halve_damping(composition: Composition, layer: Layer) -> Composition:
+        """A stand-in for [scaling]: derive a value from the base, before the layer merges."""
+        base = composition.document["section"]["damping_ratio"]
+        seen.append((layer.label.rsplit("/", 1)[-1], base))
+        derived = Layer("<transform>", None, {"section": {"damping_ratio": base / 2}}, {})
+        return merge(composition, derived)
+
+    _chain(
+        tmp_path,
+        base=BASE_TEXT,
+        mid='schema = 1\nextends = "base.toml"\n',
+        top='schema = 1\nextends = "mid.toml"\n\n[section]\nelastic_axis = -0.3\n',
+        explicit='schema = 1\nextends = "mid.toml"\n\n[section]\ndamping_ratio = 0.01\n',
+    )
+
+    def load(name: str):
+        composition = compose(tmp_path / f"{name}.toml", transforms=[halve_damping])
+        return validate_composition(composition)
+
+    case = load("top")
+    assert seen == [("mid.toml", 0.002), ("top.toml", 0.001)]  # base first, once per derived
+    assert case.settings["section"]["damping_ratio"] == 0.0005
+    assert case.settings["section"]["elastic_axis"] == -0.3
+    # the derived file's explicit value overrides what the transform derived
+    explicit = load("explicit")
+    assert explicit.settings["section"]["damping_ratio"] == 0.01
+
+
 # ------------------------------------------------------------------------------ origins
 
 
@@ -217,6 +250,13 @@ def test_base_is_not_toml(tmp_path):
     assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
 
 
+def test_base_is_not_utf8(tmp_path):
+    (tmp_path / "b.toml").write_bytes(b"schema = 1\nname = '\xff'\n")
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "b.toml"\n')
+    assert line.startswith(f"{tmp_path / 'b.toml'}:1: not UTF-8 text")
+    assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
+
+
 def test_base_of_another_schema_or_none(tmp_path):
     line = _refused(tmp_path, "a", a='schema = 1\nextends = "b.toml"\n', b="schema = 2\n")
     a, b = tmp_path / "a.toml", tmp_path / "b.toml"
@@ -252,6 +292,8 @@ def test_parse_modifier():
         ("=3", "--set =3: expected KEY=VALUE"),
         ("section..x=3", "is not a dotted key"),
         ("section.x=", "no value after '='"),
+        ('extends="other.toml"', "extends belongs to each case file and cannot be set"),
+        ("schema=1", "schema belongs to each case file and cannot be set"),
         (
             "flow.atmosphere=isa",
             "--set flow.atmosphere=isa: the value is not TOML (a string goes in quotes: "
@@ -301,6 +343,24 @@ def test_set_with_units_and_into_an_array_of_tables():
     )
 
 
+def test_modifiers_apply_in_order():
+    path = CASES / "presente2001" / "full_scale_control.toml"
+    replaced = (
+        '[{ name = "x", disturbance = { kind = "pitch-step", value = 0.01 }, '
+        "speed_ratios = [1.0], duration = 9.0 }]"
+    )
+    case = _with(path, f"simulation={replaced}", "simulation.0.duration=5")
+    assert [(s["name"], s["duration"]) for s in case.settings["simulation"]] == [("x", 5.0)]
+    # alternatives switch between modifiers as between files
+    isa = _with(
+        CASES / "presente2001" / "full_scale.toml",
+        "flow.density=1.0",
+        'flow.atmosphere="isa"',
+        "flow.altitude=0",
+    )
+    assert isa.scales.density == pytest.approx(1.225, rel=1e-6)
+
+
 def test_later_modifier_wins_and_kind_redeclares():
     path = CASES / "presente2001" / "full_scale.toml"
     case = _with(
@@ -341,3 +401,12 @@ def test_compose_alone_returns_plain_data():
     assert composition.document["section"]["mass_ratio"] == 20.241
     assert composition.document["section"]["semichord"] == "5.8333 in"  # not validated here
     assert composition.chain[-1].endswith("full_scale.toml")
+
+
+def test_rewritten_case_gives_the_same_results():
+    from aeroscale.engine import run
+
+    # the same settings make the same Case, so the results are bit for bit the old ones
+    new = run(load_case(CASES / "presente2001" / "incompressible.toml")).to_json()
+    old = run(load_case(FULL / "incompressible.toml")).to_json()
+    assert new == old

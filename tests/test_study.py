@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import aeroscale.study.evaluate as evaluate_module
 from aeroscale.cli import main
@@ -714,3 +716,22 @@ def test_an_inherited_study_table_is_reported_at_the_base(tmp_path, capsys, coun
     )
     assert code == 4
     assert count_engine[0] == 0
+
+
+# --- properties ------------------------------------------------------------------------------
+
+finite = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
+
+
+@settings(derandomize=True, database=None, deadline=None, max_examples=60)
+@given(start=finite, stop=finite, count=st.integers(min_value=2, max_value=200))
+def test_a_range_has_its_count_and_both_ends(start, stop, count):
+    if start == stop:
+        with pytest.raises(SpecError, match="empty range"):
+            _values(f"{start!r}:{stop!r}:{count}")
+        return
+    values = _values(f"{start!r}:{stop!r}:{count}")
+    assert len(values) == count
+    assert values[0] == start and values[-1] == stop  # linspace keeps both ends exactly
+    steps = np.diff(values)
+    assert np.all(steps > 0) if stop > start else np.all(steps < 0)

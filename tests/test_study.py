@@ -108,7 +108,7 @@ def test_spec_values_with_units_become_the_documented_unit(incompressible_case):
         ("log:0:10:3", "positive"),
         ("", "empty SPEC"),
         ("1,,2", "an empty value"),
-        ("ten:20:2", "plain number"),
+        ("ten:20:2", "expected a plain number"),
     ],
 )
 def test_bad_specs(text, message):
@@ -116,7 +116,7 @@ def test_bad_specs(text, message):
         try:
             return float(item)
         except ValueError:
-            raise ValueError(f"k is a plain number; got {item!r}") from None
+            raise ValueError(f"expected a plain number, got {item!r}") from None
 
     with pytest.raises(SpecError, match=message):
         _values(text, convert)
@@ -438,11 +438,11 @@ def _with_study(tmp_path: Path, study: str) -> Path:
 
 
 def test_study_table_runs_and_the_command_line_extends_it(tmp_path, capsys, count_engine):
-    case = _with_study(tmp_path, 'vary = { "section.mass_ratio" = "10,20" }\n')
+    case = _with_study(tmp_path, 'vary = { "section.mass_ratio" = [10, 20] }\n')  # an array
     code, _, _ = _cli(["run", str(case), "--no-record", "-o", str(tmp_path / "run")], capsys)
     assert code == 0  # run ignores [study]
     code, out, _ = _cli(["check", str(case)], capsys)
-    assert code == 0 and '"section.mass_ratio" = "10,20"' in out
+    assert code == 0 and '"section.mass_ratio" = [10.0, 20.0]' in out
     assert _cli(_sweep(tmp_path / "a", case=case), capsys)[0] == 0
     assert [r["section.mass_ratio"] for r in _rows(tmp_path / "a")] == ["10.0", "20.0"]
     # --vary replaces the file's key and adds another

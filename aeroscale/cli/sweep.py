@@ -46,7 +46,7 @@ def sweep_command(
     loader = VariantLoader(path, registry)
     study = StudySettings.model_validate(loader.base.settings.get("study", {}))
     options = [option_entry(text) for text in vary]
-    entries = merge_entries(table_entries(loader.base, study.vary), options)
+    entries = merge_entries(table_entries(loader.base, study.specs()), options)
     sample_text = sample if sample is not None else study.sample
     try:
         drawn = parse_sample(sample_text) if sample_text is not None else None

@@ -57,7 +57,7 @@ class VariedKey:
             if is_number(text):
                 number = float(text)
             elif self.unit is None:
-                raise ValueError(f"{self.key} is a plain number; got {text!r}")
+                raise ValueError(f"expected a plain number (the key has no unit), got {text!r}")
             else:
                 from aeroscale.units import QuantityError, to_unit
 
@@ -66,7 +66,7 @@ class VariedKey:
                 except QuantityError as exc:
                     raise ValueError(f"{text!r}: {exc}") from None
             if self.integer and not float(number).is_integer():
-                raise ValueError(f"{self.key} takes whole numbers; got {text!r}")
+                raise ValueError(f"expected whole numbers, got {text!r}")
             return number
 
         return convert

@@ -21,11 +21,12 @@ from aeroscale.study.spec import SpecError, parse_sample, parse_spec
 
 
 class StudySettings(Settings):
-    vary: dict[str, str] = setting(
+    vary: dict[str, str | list[float | str]] = setting(
         {},
         description='Dotted key → SPEC: "start:stop:count", "log:start:stop:count" or a comma '
-        'list "a,b,c" (values may carry units, e.g. "0 m:12 km:25"); several keys make a full '
-        "grid. `aeroscale sweep --vary KEY=SPEC` adds to these, replacing a key given in both.",
+        'list "a,b,c" (or a TOML array [a, b, c]); values may carry units, e.g. '
+        '"0 m:12 km:25"; several keys make a full grid. `aeroscale sweep --vary KEY=SPEC` adds '
+        "to these, replacing a key given in both.",
     )
     sample: str | None = setting(
         None,
@@ -50,9 +51,16 @@ class StudySettings(Settings):
 
     @model_validator(mode="after")
     def _specs(self) -> StudySettings:
-        for key, text in self.vary.items():
+        for key, text in self.specs().items():
             try:
                 parse_spec(text, sampled=self.sample is not None)
             except SpecError as exc:
                 raise ValueError(f"{key}: {exc}") from None
         return self
+
+    def specs(self) -> dict[str, str]:
+        """Dotted key → SPEC text (an array is the comma list of its values)."""
+        return {
+            key: spec if isinstance(spec, str) else ",".join(str(v) for v in spec)
+            for key, spec in self.vary.items()
+        }

@@ -735,3 +735,52 @@ def test_a_range_has_its_count_and_both_ends(start, stop, count):
     assert values[0] == start and values[-1] == stop  # linspace keeps both ends exactly
     steps = np.diff(values)
     assert np.all(steps > 0) if stop > start else np.all(steps < 0)
+
+
+@pytest.mark.parametrize("keys", [("a", "b"), ("a", "b", "c")])
+def test_study_plots_of_a_sample(tmp_path, keys):
+    """Sampled (not grid) studies of two and three keys, straight through both recorders,
+    with a variant that has no flutter (None) among them."""
+    from aeroscale_figures.figures import FigureRecorder
+    from aeroscale_rerun.recorder import RerunRecorder
+    from rerun.chunk import RrdReader
+
+    rng = np.random.default_rng(0)
+    count = 12
+    columns: dict[str, list] = {k: rng.uniform(0, 1, count).tolist() for k in keys}
+    speed = [1.0 + sum(columns[k][i] for k in keys) for i in range(count)]
+    speed[3] = None
+    columns.update(
+        {
+            "flutter_speed": speed,
+            "flutter_mach": [None if v is None else 0.3 * v for v in speed],
+            "flutter_frequency_ratio": [0.5] * count,
+            "divergence_speed": [None] * count,
+            "closed_loop@1.stable": [True] * count,
+            "status": ["ok"] * count,
+            "error": [None] * count,
+        }
+    )
+    study = {
+        "name": "sampled",
+        "keys": list(keys),
+        "units": dict.fromkeys(keys, "m"),
+        "grid": False,
+        "axes": {k: columns[k] for k in keys},
+        "outputs": [
+            "flutter_speed",
+            "flutter_mach",
+            "flutter_frequency_ratio",
+            "divergence_speed",
+            "closed_loop@1.stable",
+        ],
+        "columns": columns,
+    }
+    RerunRecorder().record_study(study, tmp_path / "s.rrd")
+    paths = {c.entity_path for c in RrdReader(tmp_path / "s.rrd").stream().to_chunks()}
+    assert "/study/flutter_speed/vs/a" in paths
+    assert ("/study/flutter_speed/points" in paths) == (len(keys) == 2)
+    assert "/study/flutter_speed/map" not in paths  # a sample is no grid
+    assert not any("divergence_speed" in p or "stable" in p for p in paths)  # nothing to draw
+    FigureRecorder().record_study(study, tmp_path / "s.png")
+    assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"

@@ -76,6 +76,7 @@ def sweep_command(
         )
         raise
     progress.stop()
+    seconds = time.perf_counter() - started
     written = write_tables(table, output)
     written.update(write_plots(study_data(loader.base.name, plan, table), output, recorders))
     counts = table.counts()
@@ -89,7 +90,6 @@ def sweep_command(
         }
         print(json.dumps(document, indent=2))
     else:
-        seconds = time.perf_counter() - started
         parts = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
         print(
             f"{table.total} variants ({parts}); {run.evaluated} computed, "

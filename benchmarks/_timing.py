@@ -7,15 +7,22 @@ import time
 from collections.abc import Callable
 
 
-def median_seconds(work: Callable[[], object], repeats: int = 7, warmup: int = 1) -> float:
-    """Median wall time of ``work()`` over ``repeats`` runs after ``warmup`` runs."""
+def median_seconds(
+    work: Callable[[], object],
+    repeats: int = 7,
+    warmup: int = 1,
+    clock: Callable[[], float] = time.perf_counter,
+) -> float:
+    """Median time of ``work()`` over ``repeats`` runs after ``warmup`` runs: wall time, or
+    with ``clock=time.process_time`` the CPU time (on a shared machine the wall time counts
+    the waiting for a core too; the CPU time much less so)."""
     for _ in range(warmup):
         work()
     samples = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         work()
-        samples.append(time.perf_counter() - start)
+        samples.append(clock() - start)
     return statistics.median(samples)
 
 

@@ -16,12 +16,10 @@ take at most 2 minutes on 2 cores.
 from __future__ import annotations
 
 import itertools
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 from _timing import median_seconds, report
@@ -29,19 +27,6 @@ from _timing import median_seconds, report
 ROOT = Path(__file__).resolve().parent.parent
 AEROSCALE = Path(sys.executable).with_name("aeroscale")
 CASE = ROOT / "cases" / "presente2001" / "incompressible.toml"
-
-
-def median_cpu_seconds(work: Callable[[], object], repeats: int, warmup: int = 1) -> float:
-    """Median CPU time (``time.process_time``) of ``work()``: on a machine shared with other
-    work the wall time counts the waiting too, the CPU time much less so."""
-    for _ in range(warmup):
-        work()
-    samples = []
-    for _ in range(repeats):
-        start = time.process_time()
-        work()
-        samples.append(time.process_time() - start)
-    return statistics.median(samples)
 
 
 def per_variant() -> None:
@@ -77,7 +62,7 @@ def per_variant() -> None:
     )
     report(
         "  … CPU time",
-        median_cpu_seconds(lambda: evaluate(next(queue)), 40, warmup=3),
+        median_seconds(lambda: evaluate(next(queue)), 40, 3, clock=time.process_time),
         0.020,
     )
 

@@ -3,11 +3,19 @@
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable
 from typing import Any
 
 from aeroscale.case.compose import KeyPath
 from aeroscale.case.model import Case
+
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _key(key: str) -> str:
+    """A TOML key; quoted unless bare (e.g. a study's dotted key ``"section.mass_ratio"``)."""
+    return key if _BARE_KEY.match(key) else json.dumps(key, ensure_ascii=False)
 
 
 def _value(value: Any) -> str:
@@ -20,7 +28,7 @@ def _value(value: Any) -> str:
     if isinstance(value, list):
         return "[" + ", ".join(_value(v) for v in value) + "]"
     if isinstance(value, dict):
-        return "{ " + ", ".join(f"{k} = {_value(v)}" for k, v in value.items()) + " }"
+        return "{ " + ", ".join(f"{_key(k)} = {_value(v)}" for k, v in value.items()) + " }"
     return json.dumps(str(value))
 
 
@@ -38,11 +46,11 @@ def dumps(document: dict[str, Any], comment: Callable[[KeyPath], str | None] | N
             lines.append("")
             lines.append(header)
         for key, value in scalars.items():
-            line = f"{key} = {_value(value)}"
+            line = f"{_key(key)} = {_value(value)}"
             note = comment((*path, key)) if comment is not None else None
             lines.append(f"{line}  # {note}" if note else line)
         for key, value in data.items():
-            child = f"{name}.{key}" if name else key
+            child = f"{name}.{_key(key)}" if name else _key(key)
             if _is_table(value):
                 table(child, (*path, key), value, f"[{child}]")
             elif _is_table_array(value):

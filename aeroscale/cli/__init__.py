@@ -12,6 +12,7 @@ from typing import Any
 
 from aeroscale.errors import (
     EXIT_ANALYSIS,
+    EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_USAGE,
     AeroscaleError,
@@ -101,6 +102,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     try:
         result = command.main(args=args, prog_name="aeroscale", standalone_mode=False)
         code = result if isinstance(result, int) else EXIT_OK
+        if code == EXIT_INTERRUPTED:  # typer turns Ctrl-C into this code without a word
+            print("aeroscale: interrupted", file=sys.stderr)
     except ClickUsageError as exc:
         exc.show()
         code = EXIT_USAGE

@@ -750,6 +750,7 @@ class SimulationResult:
             "peak_pitch": float(np.max(np.abs(self.pitch))),
             "peak_flap": float(np.max(np.abs(self.flap))),
             "peak_flap_rate": float(np.max(np.abs(self.flap_rate))) * s.pitch_frequency,
+            "peak_flap_rate_nondim": float(np.max(np.abs(self.flap_rate))),
             "peak_hinge_moment": float(np.max(moment)) * s.moment_per_span,
             "peak_hinge_moment_nondim": float(np.max(moment)),
             "peak_stop_moment": float(np.max(np.abs(self.response.stop_moment)))
@@ -768,6 +769,7 @@ class SimulationResult:
             "peak_power": float(np.max(self.power)) * s.power_per_span,
             "t1": self.t1,
             "t2": self.t2,
+            "t2_s": None if self.t2 is None else self.t2 / s.pitch_frequency,
             "decayed": self.decayed,
             "outcome": self.outcome,
             "final_pitch_amplitude": float(np.max(np.abs(self.pitch[-tail:]))),

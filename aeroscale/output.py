@@ -12,6 +12,7 @@ import math
 import os
 import shutil
 import tempfile
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -66,6 +67,54 @@ def write_outputs(
         If a recorder fails.
     """
     folder = Path(folder)
+    writers: dict[str, tuple[str, Callable[[Path], None]]] = {
+        "results": ("results.json", _json_writer(results.to_json())),
+        "case": ("case.resolved.toml", lambda path: path.write_text(render_resolved(case))),
+    }
+    for recorder in recorders:
+        writers[recorder.kind] = (
+            f"{folder.name}{recorder.suffix}",
+            _recorder_writer(recorder, results),
+        )
+    return write_folder(folder, writers)
+
+
+def _json_writer(document: Any) -> Callable[[Path], None]:
+    return lambda path: path.write_text(json.dumps(document, indent=2) + "\n")
+
+
+def _recorder_writer(recorder: RecorderProvider, results: Any) -> Callable[[Path], None]:
+    def write(path: Path) -> None:
+        try:
+            recorder.record(results, path)
+        except Exception as exc:  # a plugin's failure, reported as such (exit code 3)
+            raise PluginError(
+                f"recorder '{recorder.kind}' failed: {type(exc).__name__}: {exc}"
+                " (run with --no-record to skip the recording)"
+            ) from exc
+
+    return write
+
+
+def write_folder(
+    folder: Path, writers: Mapping[str, tuple[str, Callable[[Path], None]]]
+) -> dict[str, Path]:
+    """Write an aeroscale output folder atomically.
+
+    Parameters
+    ----------
+    folder : Path
+        The destination (see :func:`check_output_folder`).
+    writers : mapping
+        Role → (file name, function writing that file at the path it is given). If one
+        raises, nothing of the new folder is left behind (an OS error becomes a usage error).
+
+    Returns
+    -------
+    dict
+        Role → final path of each file.
+    """
+    folder = Path(folder)
     check_output_folder(folder)
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
@@ -80,21 +129,9 @@ def write_outputs(
     written: dict[str, Path] = {}
     try:
         (staging / MARKER).write_text("written by aeroscale; safe to replace\n")
-        document = results.to_json()
-        (staging / "results.json").write_text(json.dumps(document, indent=2) + "\n")
-        written["results"] = folder / "results.json"
-        (staging / "case.resolved.toml").write_text(render_resolved(case))
-        written["case"] = folder / "case.resolved.toml"
-        for recorder in recorders:
-            name = f"{folder.name}{recorder.suffix}"
-            try:
-                recorder.record(results, staging / name)
-            except Exception as exc:  # a plugin's failure, reported as such (exit code 3)
-                raise PluginError(
-                    f"recorder '{recorder.kind}' failed: {type(exc).__name__}: {exc}"
-                    " (run with --no-record to skip the recording)"
-                ) from exc
-            written[recorder.kind] = folder / name
+        for role, (name, write) in writers.items():
+            write(staging / name)
+            written[role] = folder / name
         _replace_folder(staging, folder)
     except OSError as exc:
         shutil.rmtree(staging, ignore_errors=True)

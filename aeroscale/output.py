@@ -67,7 +67,7 @@ def write_outputs(
         If a recorder fails.
     """
     folder = Path(folder)
-    writers: dict[str, tuple[str, Callable[[Path], None]]] = {
+    writers: dict[str, tuple[str, Callable[[Path], object]]] = {
         "results": ("results.json", _json_writer(results.to_json())),
         "case": ("case.resolved.toml", lambda path: path.write_text(render_resolved(case))),
     }
@@ -79,11 +79,11 @@ def write_outputs(
     return write_folder(folder, writers)
 
 
-def _json_writer(document: Any) -> Callable[[Path], None]:
+def _json_writer(document: Any) -> Callable[[Path], object]:
     return lambda path: path.write_text(json.dumps(document, indent=2) + "\n")
 
 
-def _recorder_writer(recorder: RecorderProvider, results: Any) -> Callable[[Path], None]:
+def _recorder_writer(recorder: RecorderProvider, results: Any) -> Callable[[Path], object]:
     def write(path: Path) -> None:
         try:
             recorder.record(results, path)
@@ -97,7 +97,7 @@ def _recorder_writer(recorder: RecorderProvider, results: Any) -> Callable[[Path
 
 
 def write_folder(
-    folder: Path, writers: Mapping[str, tuple[str, Callable[[Path], None]]]
+    folder: Path, writers: Mapping[str, tuple[str, Callable[[Path], object]]]
 ) -> dict[str, Path]:
     """Write an aeroscale output folder atomically.
 

@@ -93,3 +93,68 @@ def view(
     from aeroscale.cli.view import view_command
 
     view_command(recording)
+
+
+@app.command()
+def similarity(
+    full: Annotated[Path, typer.Argument(help="The full-scale case file.", show_default=False)],
+    model: Annotated[
+        Path | None,
+        typer.Argument(help="The model case file (leave out with --series).", show_default=False),
+    ] = None,
+    json_only: Annotated[
+        bool, typer.Option("--json", help="Print the similarity document on stdout, nothing else.")
+    ] = False,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "--output", "-o", help="Output folder (default: runs/similarity-<full>-<model>)."
+        ),
+    ] = None,
+    rtol: Annotated[
+        float | None,
+        typer.Option(
+            "--rtol", help="Relative tolerance of 'held' (default 1e-6).", show_default=False
+        ),
+    ] = None,
+    attribution: Annotated[
+        bool,
+        typer.Option(
+            "--attribution/--no-attribution",
+            help="Rerun the model with each broken group restored (shares, sensitivities).",
+        ),
+    ] = True,
+    record: Annotated[
+        bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
+    ] = True,
+    series: Annotated[
+        bool, typer.Option("--series", help="Scale FULL by each --length and fit log-log slopes.")
+    ] = False,
+    length: Annotated[
+        str | None,
+        typer.Option(
+            "--length", help="Series length scales, e.g. 1,1:2,1:4,1:6,1:10.", show_default=False
+        ),
+    ] = None,
+    preset: Annotated[
+        str | None,
+        typer.Option(
+            "--preset", help="Scaling preset of the series (default mach).", show_default=False
+        ),
+    ] = None,
+) -> None:
+    """Run a full-scale case and its model (or a scaled series); compare output by output."""
+    from aeroscale.cli.similarity import similarity_command
+
+    similarity_command(
+        full,
+        model,
+        json_only=json_only,
+        output=output,
+        rtol=rtol,
+        attribution=attribution,
+        record=record,
+        series=series,
+        length=length,
+        preset=preset,
+    )

@@ -9,6 +9,7 @@ described in ``docs/recording.md``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -44,6 +45,31 @@ class RerunRecorder(RecorderProvider):
         from aeroscale_rerun._writer import write_recording
 
         write_recording(results, Path(path))
+
+    def record_similarity(
+        self,
+        title: str,
+        histories: Mapping[str, Mapping[str, Mapping[str, Any]]],
+        documents: Mapping[str, str],
+        path: Any,
+    ) -> None:
+        """Write a similarity comparison to the Rerun file ``path`` (plain data only).
+
+        Parameters
+        ----------
+        title : str
+            The recording's name.
+        histories : mapping
+            ``{"full": {SIM@RATIO: {"t_bar": array, "ξ": array, ...}}, "model": {...}}``:
+            the nondimensional time histories, overlaid per simulation on the ``t_bar``
+            timeline.
+        documents : mapping
+            Name → Markdown text (ledger, outputs, attribution), one document view each.
+        path : str or Path
+        """
+        from aeroscale_rerun._similarity import write_similarity
+
+        write_similarity(title, histories, documents, Path(path))
 
 
 @hookimpl

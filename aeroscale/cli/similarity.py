@@ -43,10 +43,10 @@ def similarity_command(
             )
         if length is None:
             raise UsageError("--series needs --length, e.g. --length 1,1:2,1:4,1:6,1:10")
-        from aeroscale.scaling.solutions import check_series, run_series
+        from aeroscale.scaling.solutions import parse_lengths, run_series
 
         lengths = [item.strip() for item in length.split(",")]
-        check_series(lengths)
+        parse_lengths(lengths)  # before anything runs
         folder = output if output is not None else Path("runs") / f"similarity-{full.stem}-series"
         if not json_only:
             check_output_folder(folder)

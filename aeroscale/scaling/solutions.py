@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from aeroscale.case.model import Case
-from aeroscale.errors import AnalysisError, CaseError, Problem
+from aeroscale.errors import AnalysisError
+from aeroscale.scaling.series import Series, SeriesPoint, requirements, slopes
 from aeroscale.scaling.similarity import (
     HELD_RTOL,
     SENSITIVITY_STEP,
@@ -161,16 +162,67 @@ def _ln_ratio(full: float | None, model: float | None) -> float | None:
     return math.log(full / model)
 
 
-def check_series(lengths: Sequence[str]) -> None:
-    """A series needs at least two distinct scales (else a usage error, exit code 4)."""
-    from aeroscale.errors import UsageError
+def parse_lengths(lengths: Sequence[str]) -> list[float]:
+    """The series' length factors n_b (numbers or ``model:full`` ratios), at least two distinct.
 
-    if len(set(lengths)) < 2:
+    Raises
+    ------
+    UsageError
+        Naming ``--length``, for a factor ≤ 0, NaN or non-numeric, or fewer than two scales.
+    """
+    from aeroscale.errors import UsageError
+    from aeroscale.scaling.rules import ScalingError, parse_factor
+
+    shown = ",".join(lengths)
+    factors = []
+    for item in lengths:
+        try:
+            factors.append(parse_factor(item, "length"))
+        except ScalingError as exc:
+            hint = f" ({exc.hint})" if getattr(exc, "hint", None) else ""
+            raise UsageError(f"--length {shown}: {item!r}: {exc}{hint}") from None
+    if len(set(factors)) < 2:
         raise UsageError(
-            f"--length {','.join(lengths)}: a series needs at least two scales "
+            f"--length {shown}: a series needs at least two scales "
             "(e.g. --length 1,1:2,1:4,1:6,1:10)"
         )
+    return factors
 
 
-def _problem(message: str, path: Path) -> CaseError:
-    return CaseError([Problem(message, file=str(path))])
+def run_series(
+    full_path: Path,
+    lengths: Sequence[str],
+    preset: str,
+    *,
+    progress: Progress = _quiet,
+) -> Series:
+    """``aeroscale similarity FULL --series --length ... --preset ...``: derive each model
+    with prong 1's rules (``scaled_document``), run it, and fit the log-log slopes."""
+    from aeroscale.errors import UsageError
+    from aeroscale.plugins import default_registry
+    from aeroscale.scaling.derive import resolve_document, scaled_document
+    from aeroscale.scaling.ledger import compare, infer_factors
+    from aeroscale.scaling.rules import ScalingError
+    from aeroscale.scaling.settings import SimilaritySettings, scaling_rule
+
+    factors = parse_lengths(lengths)
+    full = _load(full_path)
+    registry = default_registry()
+    points: list[SeriesPoint] = []
+    for label, length in zip(lengths, factors, strict=True):
+        try:
+            rule = scaling_rule(
+                SimilaritySettings(preset=preset, length=length), full.scales, registry
+            )
+        except ScalingError as exc:
+            hint = f" ({exc.hint})" if getattr(exc, "hint", None) else ""
+            raise UsageError(f"--preset {preset}: {exc}{hint}") from None
+        model = resolve_document(scaled_document(full, rule).document, registry)
+        progress(f"running {full_path} scaled {label} ({preset})")
+        outputs = _outputs(_run(model))
+        broken = tuple(
+            (g.name, g.ratio) for g in compare(full, model) if g.status == "broken" and g.ratio
+        )
+        points.append(SeriesPoint(label, infer_factors(full, model), outputs, broken))
+    rows = slopes(points)
+    return Series(full.name, preset, points, rows, requirements(points, rows))

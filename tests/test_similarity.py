@@ -1,0 +1,388 @@
+"""``aeroscale similarity``: outputs, attribution, series, exact similarity, the JSON, bad input.
+
+The cases are small Theodorsen closed-loop cases (tests/similarity_cases, ~1 s a run): LQR
+with a Kalman filter, limits that bind in case II, which still decays.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from functools import cache
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from aeroscale.case.load import load_case
+from aeroscale.cli import main
+from aeroscale.engine import run
+from aeroscale.scaling import similarity as sim
+from aeroscale.scaling.series import SeriesPoint, fit_log_slope, requirements, slopes
+from aeroscale.scaling.solutions import compare_files
+
+HERE = Path(__file__).parent / "similarity_cases"
+FULL, SIMILAR = HERE / "full.toml", HERE / "similar.toml"
+TWO_BROKEN, GSM_LIKE = HERE / "two_broken.toml", HERE / "gsm_like.toml"
+#: Exact similarity: the two runs differ only by rounding in the SI → nondimensional
+#: conversions (≈ 1e-16) amplified by at most the conditioning of the closed loop; 1e-9 is
+#: the issue's requirement and leaves six orders of margin over what is measured (≤ 1e-15).
+EXACT = 1e-9
+
+
+def _cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as exit_info:
+        main(args)
+    out, err = capsys.readouterr()
+    return int(exit_info.value.code or 0), out, err
+
+
+@cache
+def _compared(model: Path, attribution: bool = True) -> sim.Similarity:
+    return compare_files(FULL, model, attribution=attribution)
+
+
+@cache
+def _full_outputs() -> dict[str, sim.Output]:
+    return sim.outputs_of(run(load_case(FULL)).to_json())
+
+
+# ---------------------------------------------------------------------------------------------
+# Outputs
+# ---------------------------------------------------------------------------------------------
+
+
+def test_a_truly_similar_pair_holds_every_output():
+    result = _compared(SIMILAR)
+    assert result.factors.length == pytest.approx(1 / 6, rel=1e-12)
+    assert result.factors.velocity == pytest.approx(1.0, rel=1e-12)
+    assert not result.broken
+    names = {r.name for r in result.outputs}
+    # The issue's list, by results-document name.
+    for name in (
+        "flutter_speed",
+        "flutter_frequency_ratio",
+        "flutter_mach",
+        "divergence_speed",
+        "closed_loop@1.05.max_real_part",
+        "case-II@1.05.peak_plunge",
+        "case-II@1.05.peak_pitch",
+        "case-II@1.05.peak_flap",
+        "case-II@1.05.peak_flap_rate_nondim",
+        "case-II@1.05.peak_hinge_moment_nondim",
+        "case-II@1.05.average_power_coefficient",
+        "case-II@1.05.peak_hinge_moment",
+        "case-I@1.average_power",
+    ):
+        assert name in names
+    worst = max(r.relative_error or 0.0 for r in result.outputs)
+    assert worst <= EXACT
+    assert all(r.held for r in result.outputs)
+    assert result.attribution == []
+    # The saturation is part of what is held: case II saturates in both.
+    saturated = next(r for r in result.outputs if r.name == "case-II@1.05.saturated")
+    assert saturated.full == saturated.model == 1.0
+
+
+def test_dimensional_outputs_are_compared_through_their_predicted_factor():
+    result = _compared(SIMILAR)
+    rows = {r.name: r for r in result.outputs}
+    # n_b = 1/6, n_V = 1, n_ρ = 1: hinge moment per span × n_b², power per span × n_b,
+    # rate × 1/n_b, frequency × 1/n_b, time × n_b.
+    assert rows["case-II@1.05.peak_hinge_moment"].factor == pytest.approx(1 / 36, rel=1e-12)
+    assert rows["case-I@1.average_power"].factor == pytest.approx(1 / 6, rel=1e-12)
+    assert rows["case-II@1.05.peak_flap_rate"].factor == pytest.approx(6.0, rel=1e-12)
+    assert rows["flutter_frequency_hz"].factor == pytest.approx(6.0, rel=1e-12)
+    assert rows["case-II@1.05.t2_s"].factor == pytest.approx(1 / 6, rel=1e-12)
+    assert rows["case-II@1.05.peak_hinge_moment"].model == pytest.approx(
+        rows["case-II@1.05.peak_hinge_moment"].full / 36, rel=EXACT
+    )
+
+
+def test_a_gsm_like_pair_does_not_hold_what_it_breaks():
+    result = _compared(GSM_LIKE, attribution=False)
+    rows = {r.name: r for r in result.outputs}
+    # Theodorsen's loads do not depend on Mach, and μ, ζ and every frequency ratio are kept:
+    # the open-loop nondimensional results are those of full scale ...
+    assert rows["flutter_speed"].held and rows["flutter_frequency_ratio"].held
+    # ... but the flight Mach number is n_V = 1/6 of full scale ...
+    assert not rows["flutter_mach"].held
+    assert rows["flutter_mach"].model == pytest.approx(rows["flutter_mach"].full / 6, rel=1e-9)
+    # ... and with ω_α unchanged the rate-limit group β'_max/ω_α is kept, but the unscaled
+    # H̄_max = H_max/(m b² ω_α²) grows by 6⁴: the model no longer saturates in case II.
+    assert rows["case-II@1.05.saturated"].full == 1.0
+    assert rows["case-II@1.05.saturated"].model == 0.0
+    assert not rows["case-II@1.05.saturated"].held
+    assert not rows["case-II@1.05.peak_pitch"].held
+    broken = {g.name for g in result.broken}
+    assert "actuator.max_hinge_moment" in broken
+
+
+# ---------------------------------------------------------------------------------------------
+# Attribution
+# ---------------------------------------------------------------------------------------------
+
+
+def test_attribution_with_two_broken_groups():
+    result = _compared(TWO_BROKEN)
+    broken = sorted(g.name for g in result.broken)
+    assert broken == ["section.damping_ratio", "section.mass_ratio"]
+    rows = [a for a in result.attribution if a.output == "flutter_speed"]
+    by_group = {a.group: a for a in rows}
+    assert set(by_group) == {*broken, "all", "residual"}
+    shares = [by_group[g].share for g in broken]
+    assert all(s is not None for s in shares)
+    # The shares and the residual add up to the whole discrepancy, by definition ...
+    residual = by_group["residual"].share
+    assert residual is not None
+    assert sum(s for s in shares if s is not None) + residual == pytest.approx(1.0, abs=1e-12)
+    # ... restoring both recovers full scale (a truly similar model) ...
+    full = next(r.full for r in result.outputs if r.name == "flutter_speed")
+    assert by_group["all"].restored == pytest.approx(full, rel=EXACT)
+    assert by_group["all"].share == pytest.approx(1.0, abs=1e-6)
+    # ... and the mass ratio moves the flutter speed far more than ζ (V̄_F ∝ √μ roughly, so
+    # ∂ln V̄_F/∂ln μ ≈ 0.5; a structural damping of 0.002 hardly moves V̄_F).
+    mu = by_group["section.mass_ratio"]
+    zeta = by_group["section.damping_ratio"]
+    assert mu.share is not None and zeta.share is not None
+    assert mu.share > 0.9 and abs(zeta.share) < 0.1
+    assert mu.sensitivity is not None and 0.3 < mu.sensitivity < 0.7
+    assert zeta.sensitivity is not None and abs(zeta.sensitivity) < 0.05
+
+
+def test_sensitivity_matches_the_secant_of_the_restoration():
+    """∂ln y/∂ln π (central, h = 0.01) against the secant over the whole restoration: they
+    agree to the curvature of ln V̄_F(ln μ) over ln(25.6/20.241) = 0.235 (a few percent)."""
+    result = _compared(TWO_BROKEN)
+    row = next(
+        a
+        for a in result.attribution
+        if a.output == "flutter_speed" and a.group == "section.mass_ratio"
+    )
+    out = next(r for r in result.outputs if r.name == "flutter_speed")
+    assert row.restored is not None and out.model is not None and row.sensitivity is not None
+    secant = math.log(row.restored / out.model) / math.log(25.6 / 20.241)
+    assert row.sensitivity == pytest.approx(secant, rel=0.05)
+
+
+def test_attribution_arithmetic():
+    """Shares on hand-made outputs: y_f = 1, y_m = e^0.3; restoring g1 leaves e^0.1, g2 e^0.25."""
+    factors = sim.ScaleFactors(1.0, 1.0, 1.0)
+    full = {"y": sim.Output("y", 1.0)}
+    model = {"y": sim.Output("y", math.exp(0.3))}
+    rows = sim.compare_outputs(full, model, factors)
+    restorations = [
+        sim.Restoration("g1", 2.0, 1.0, {"y": sim.Output("y", math.exp(0.1))}),
+        sim.Restoration("g2", 3.0, 1.0, {"y": sim.Output("y", math.exp(0.25))}),
+    ]
+    out = {a.group: a for a in sim.attribute(rows, restorations, full, factors)}
+    assert out["g1"].share == pytest.approx(2 / 3)
+    assert out["g2"].share == pytest.approx(1 / 6)
+    assert out["residual"].share == pytest.approx(1 / 6)
+    assert out["all"].share == pytest.approx(1.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Series
+# ---------------------------------------------------------------------------------------------
+
+
+def test_log_slope_fit_is_exact_for_a_power_law():
+    x = [1.0, 0.5, 0.25, 1 / 6, 0.1]
+    slope, misfit = fit_log_slope(x, [3.0 * v**2 for v in x])
+    assert slope == pytest.approx(2.0, abs=1e-12) and misfit < 1e-12
+
+
+def test_series_slopes_of_a_similar_series_are_the_predicted_ones():
+    """The geometric-preset slopes are those of its factors (n_V = n_b): hinge moment per span
+    n_ρ n_b² n_V² → 4, power n_ρ n_b n_V³ → 4, time n_b/n_V → 0, rate 0."""
+    dimension = {"H": (1, 1, -2), "P": (1, 1, -3), "t": (0, 0, 1), "r": (0, 0, -1)}
+    points = []
+    for n in (1.0, 0.5, 0.25):
+        factors = sim.ScaleFactors(n, n, 1.0)
+        outputs = {k: sim.Output(k, 7.0 * factors.of(d), d) for k, d in dimension.items()}
+        points.append(SeriesPoint(f"1:{1 / n:g}", factors, outputs))
+    rows = {r.name: r for r in slopes(points)}
+    for name, expected in {"H": 4.0, "P": 4.0, "t": 0.0, "r": 0.0}.items():
+        assert rows[name].fitted == pytest.approx(expected, abs=1e-9)
+        assert rows[name].predicted == pytest.approx(expected, abs=1e-9)
+        assert not rows[name].departs
+    assert requirements(points, list(rows.values())) == []
+
+
+def test_a_series_departure_becomes_a_refined_requirement():
+    """A hinge moment that stops following n_b² (a saturating limit) departs and is stated."""
+    points = []
+    for n in (1.0, 0.5, 0.25):
+        factors = sim.ScaleFactors(n, 1.0, 1.0)
+        value = 5.0 * min(n**2, 0.1)  # clipped below 1:√10
+        outputs = {
+            "s@1.peak_hinge_moment": sim.Output("s@1.peak_hinge_moment", value, (1, 1, -2)),
+            "s@1.saturated": sim.Output("s@1.saturated", float(n**2 > 0.1)),
+        }
+        points.append(
+            SeriesPoint(f"1:{1 / n:g}", factors, outputs, (("actuator.max_hinge_moment", n),))
+        )
+    rows = slopes(points)
+    (hinge,) = [r for r in rows if r.dimensional]
+    assert hinge.departs and hinge.predicted == pytest.approx(2.0)
+    (req,) = requirements(points, rows)
+    assert "n_b^2.000" in req.text and "saturates" in req.text
+    assert "actuator.max_hinge_moment" in req.text
+
+
+# ---------------------------------------------------------------------------------------------
+# JSON and CLI
+# ---------------------------------------------------------------------------------------------
+
+
+def test_json_document_shape(capsys):
+    code, out, _ = _cli(["similarity", str(FULL), str(TWO_BROKEN), "--json"], capsys)
+    assert code == 0
+    doc = json.loads(out)
+    assert set(doc) >= {"full", "model", "factors", "groups", "outputs", "attribution"}
+    assert doc["full"] == "sim-full" and doc["model"] == "sim-two-broken"
+    assert set(doc["factors"]) == {"length", "velocity", "density"}
+    for group in doc["groups"]:
+        assert set(group) >= {"name", "expression", "full", "model", "ratio", "status"}
+        assert group["status"] in ("kept", "broken", "not-modelled")
+    assert {g["name"] for g in doc["groups"]} >= {"section.mass_ratio", "reynolds_number"}
+    for row in doc["outputs"]:
+        assert set(row) >= {"name", "full", "model", "relative_error", "held"}
+        assert isinstance(row["held"], bool)
+    for row in doc["attribution"]:
+        assert set(row) >= {"output", "group", "share", "sensitivity", "restored"}
+    assert any(a["output"] == "flutter_speed" for a in doc["attribution"])
+
+
+def test_cli_writes_report_json_and_recording(capsys, tmp_path):
+    out_dir = tmp_path / "cmp"
+    code, out, _ = _cli(
+        ["similarity", str(FULL), str(SIMILAR), "--no-attribution", "-o", str(out_dir)], capsys
+    )
+    assert code == 0
+    assert "flutter_speed" in out and "held" in out
+    names = sorted(p.name for p in out_dir.iterdir())
+    assert names == [".aeroscale-run", "cmp.rrd", "similarity.json", "similarity.md"]
+    report = (out_dir / "similarity.md").read_text()
+    assert "## Similarity ledger" in report and "`section.mass_ratio`" in report
+    from rerun.chunk import RrdReader
+
+    entities = {c.entity_path for c in RrdReader(out_dir / "cmp.rrd").stream().to_chunks()}
+    assert "/similarity/case-II_1.05/α/full" in entities
+    assert "/similarity/case-II_1.05/α/model" in entities
+    assert "/documents/Ledger" in entities
+
+
+def test_cli_never_replaces_a_users_folder(capsys, tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("mine\n")
+    code, _, err = _cli(["similarity", str(FULL), str(SIMILAR), "-o", str(mine)], capsys)
+    assert code == 4 and "not an aeroscale output folder" in err
+    assert (mine / "notes.txt").read_text() == "mine\n"
+
+
+# ---------------------------------------------------------------------------------------------
+# Bad input
+# ---------------------------------------------------------------------------------------------
+
+
+def test_different_structure_is_an_invalid_case(capsys, tmp_path):
+    text = SIMILAR.read_text()
+    two_dof = (
+        text[: text.index("[section.flap]")] + text[text.index("[flow]") : text.index("[actuator]")]
+    )
+    path = tmp_path / "two_dof.toml"
+    path.write_text(two_dof)
+    code, out, err = _cli(["similarity", str(FULL), str(path), "--json"], capsys)
+    assert code == 2 and out == ""
+    assert "Traceback" not in err
+    assert "a flap in" in err and str(FULL) in err
+    assert f"{path}:" in err or f"{path}: " in err
+    assert "[actuator] in" in err  # and every other difference, one line each
+
+
+def test_different_simulations_are_an_invalid_case(capsys, tmp_path):
+    path = tmp_path / "other_sims.toml"
+    path.write_text(SIMILAR.read_text().replace("speed_ratios = [1.05]", "speed_ratios = [1.1]"))
+    code, _, err = _cli(["similarity", str(FULL), str(path), "--json"], capsys)
+    assert code == 2
+    assert "different simulations" in err and "1.1" in err
+
+
+@pytest.mark.parametrize(
+    ("length", "message"),
+    [
+        ("1", "at least two scales"),
+        ("1:6,1:6", "at least two scales"),
+        ("1,0", "positive"),
+        ("1,-1:2", "positive"),
+        ("1,nan", "positive"),
+        ("1,fast", "expected a factor"),
+    ],
+)
+def test_bad_series_lengths_are_usage_errors(capsys, length, message):
+    code, out, err = _cli(
+        ["similarity", str(FULL), "--series", "--length", length, "--json"], capsys
+    )
+    assert code == 4, err
+    assert message in err and "--length" in err and "Traceback" not in err
+    assert out == ""
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["similarity", str(FULL)],
+        ["similarity", str(FULL), str(SIMILAR), "--series", "--length", "1,1:2"],
+        ["similarity", str(FULL), "--series"],
+        ["similarity", str(FULL), str(SIMILAR), "--rtol", "0"],
+        ["similarity", str(FULL), str(SIMILAR), "--rtol", "nan"],
+        ["similarity", str(FULL), str(SIMILAR), "--length", "1:2"],
+    ],
+)
+def test_usage_errors(capsys, args):
+    code, _, err = _cli(args, capsys)
+    assert code == 4 and "Traceback" not in err and err.strip()
+
+
+# ---------------------------------------------------------------------------------------------
+# Exact similarity as a property
+# ---------------------------------------------------------------------------------------------
+
+
+def _exact_similarity(length: float, velocity: float, density: float) -> None:
+    from aeroscale.scaling.derive import resolve_document, scaled_document
+    from aeroscale.scaling.rules import Factors
+
+    full_case = load_case(FULL)
+    model_case = resolve_document(
+        scaled_document(full_case, Factors(length, velocity, density)).document
+    )
+    factors = sim.inferred_factors(full_case, model_case)
+    assert factors.length == pytest.approx(length, rel=1e-12)
+    assert factors.velocity == pytest.approx(velocity, rel=1e-12)
+    assert factors.density == pytest.approx(density, rel=1e-12)
+    model = sim.outputs_of(run(model_case).to_json())
+    rows = sim.compare_outputs(_full_outputs(), model, factors, rtol=EXACT)
+    assert len(rows) == len(_full_outputs())
+    bad = [(r.name, r.full, r.model_at_full_scale, r.relative_error) for r in rows if not r.held]
+    assert not bad
+
+
+FACTOR = st.floats(min_value=0.05, max_value=20.0, allow_nan=False)
+
+
+@settings(derandomize=True, database=None, deadline=None, max_examples=2)
+@given(length=FACTOR, velocity=FACTOR, density=FACTOR)
+def test_exact_similarity_under_random_factors(length, velocity, density):
+    _exact_similarity(length, velocity, density)
+
+
+@pytest.mark.slow
+@settings(derandomize=True, database=None, deadline=None, max_examples=25)
+@given(length=FACTOR, velocity=FACTOR, density=FACTOR)
+def test_exact_similarity_under_random_factors_slow(length, velocity, density):
+    _exact_similarity(length, velocity, density)

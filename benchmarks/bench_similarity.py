@@ -67,16 +67,18 @@ def main() -> None:
             a.append(_seconds(similarity))
             b.append(_seconds(*runs))
             ratios.append(a[-1] / b[-1])
-    print(
-        f"aeroscale similarity FULL MODEL (with report and recording) {statistics.median(a):8.2f} s"
+    rows = (
+        ("aeroscale similarity FULL MODEL (report and recording)", statistics.median(a), "s"),
+        ("aeroscale run FULL; aeroscale run MODEL (recordings)", statistics.median(b), "s"),
+        (
+            f"ratio (median of {PAIRS} alternating pairs; target <= 2)",
+            statistics.median(ratios),
+            "",
+        ),
     )
-    print(
-        f"aeroscale run FULL; aeroscale run MODEL (each with recording) {statistics.median(b):8.2f} s"
-    )
-    verdict = "ok" if statistics.median(ratios) <= 2.0 else "OVER TARGET"
-    print(
-        f"ratio (median of {PAIRS} alternating pairs; target ≤ 2)     {statistics.median(ratios):8.2f}  {verdict}"
-    )
+    for label, value, unit in rows:
+        print(f"{label:62s} {value:8.2f} {unit}")
+    print("ok" if statistics.median(ratios) <= 2.0 else "OVER TARGET")
 
 
 if __name__ == "__main__":

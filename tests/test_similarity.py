@@ -12,6 +12,8 @@ from functools import cache
 from pathlib import Path
 
 import pytest
+from aeroscale.scaling.ledger import infer_factors
+from aeroscale.scaling.rules import Factors
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -110,11 +112,12 @@ def test_a_gsm_like_pair_does_not_hold_what_it_breaks():
     assert not rows["flutter_mach"].held
     assert rows["flutter_mach"].model == pytest.approx(rows["flutter_mach"].full / 6, rel=1e-9)
     # ... and with ω_α unchanged the rate-limit group β'_max/ω_α is kept, but the unscaled
-    # H̄_max = H_max/(m b² ω_α²) grows by 6⁴: the model no longer saturates in case II.
-    assert rows["case-II@1.05.saturated"].full == 1.0
-    assert rows["case-II@1.05.saturated"].model == 0.0
-    assert not rows["case-II@1.05.saturated"].held
+    # H̄_max = H_max/(m b² ω_α²) grows by 6⁴: the model's case II saturates in rate only, not
+    # in hinge moment, and responds differently.
+    assert rows["case-II@1.05.saturated"].model == 1.0
+    assert not rows["case-II@1.05.time_saturated"].held
     assert not rows["case-II@1.05.peak_pitch"].held
+    assert not rows["case-II@1.05.peak_hinge_moment_nondim"].held
     broken = {g.name for g in result.broken}
     assert "actuator.max_hinge_moment" in broken
 
@@ -168,7 +171,7 @@ def test_sensitivity_matches_the_secant_of_the_restoration():
 
 def test_attribution_arithmetic():
     """Shares on hand-made outputs: y_f = 1, y_m = e^0.3; restoring g1 leaves e^0.1, g2 e^0.25."""
-    factors = sim.ScaleFactors(1.0, 1.0, 1.0)
+    factors = Factors(1.0, 1.0, 1.0)
     full = {"y": sim.Output("y", 1.0)}
     model = {"y": sim.Output("y", math.exp(0.3))}
     rows = sim.compare_outputs(full, model, factors)
@@ -197,10 +200,15 @@ def test_log_slope_fit_is_exact_for_a_power_law():
 def test_series_slopes_of_a_similar_series_are_the_predicted_ones():
     """The geometric-preset slopes are those of its factors (n_V = n_b): hinge moment per span
     n_ρ n_b² n_V² → 4, power n_ρ n_b n_V³ → 4, time n_b/n_V → 0, rate 0."""
-    dimension = {"H": (1, 1, -2), "P": (1, 1, -3), "t": (0, 0, 1), "r": (0, 0, -1)}
+    dimension = {
+        "H": sim.MOMENT_PER_SPAN,
+        "P": sim.POWER_PER_SPAN,
+        "t": sim.TIME,
+        "r": sim.RATE,
+    }
     points = []
     for n in (1.0, 0.5, 0.25):
-        factors = sim.ScaleFactors(n, n, 1.0)
+        factors = Factors(n, n, 1.0)
         outputs = {k: sim.Output(k, 7.0 * factors.of(d), d) for k, d in dimension.items()}
         points.append(SeriesPoint(f"1:{1 / n:g}", factors, outputs))
     rows = {r.name: r for r in slopes(points)}
@@ -215,10 +223,12 @@ def test_a_series_departure_becomes_a_refined_requirement():
     """A hinge moment that stops following n_b² (a saturating limit) departs and is stated."""
     points = []
     for n in (1.0, 0.5, 0.25):
-        factors = sim.ScaleFactors(n, 1.0, 1.0)
+        factors = Factors(n, 1.0, 1.0)
         value = 5.0 * min(n**2, 0.1)  # clipped below 1:√10
         outputs = {
-            "s@1.peak_hinge_moment": sim.Output("s@1.peak_hinge_moment", value, (1, 1, -2)),
+            "s@1.peak_hinge_moment": sim.Output(
+                "s@1.peak_hinge_moment", value, sim.MOMENT_PER_SPAN
+            ),
             "s@1.saturated": sim.Output("s@1.saturated", float(n**2 > 0.1)),
         }
         points.append(
@@ -237,10 +247,8 @@ def test_a_series_departure_becomes_a_refined_requirement():
 # ---------------------------------------------------------------------------------------------
 
 
-def test_json_document_shape(capsys):
-    code, out, _ = _cli(["similarity", str(FULL), str(TWO_BROKEN), "--json"], capsys)
-    assert code == 0
-    doc = json.loads(out)
+def test_json_document_shape():
+    doc = json.loads(json.dumps(_compared(TWO_BROKEN).to_json()))  # plain JSON types only
     assert set(doc) >= {"full", "model", "factors", "groups", "outputs", "attribution"}
     assert doc["full"] == "sim-full" and doc["model"] == "sim-two-broken"
     assert set(doc["factors"]) == {"length", "velocity", "density"}
@@ -254,6 +262,17 @@ def test_json_document_shape(capsys):
     for row in doc["attribution"]:
         assert set(row) >= {"output", "group", "share", "sensitivity", "restored"}
     assert any(a["output"] == "flutter_speed" for a in doc["attribution"])
+
+
+def test_cli_json_is_the_document_alone(capsys, tmp_path):
+    code, out, _ = _cli(
+        ["similarity", str(FULL), str(SIMILAR), "--json", "-o", str(tmp_path / "x")], capsys
+    )
+    assert code == 0
+    doc = json.loads(out)
+    assert doc["model"] == "sim-similar" and doc["attribution"] == []
+    assert all(row["held"] for row in doc["outputs"])
+    assert not (tmp_path / "x").exists()  # --json writes nothing
 
 
 def test_cli_writes_report_json_and_recording(capsys, tmp_path):
@@ -270,8 +289,8 @@ def test_cli_writes_report_json_and_recording(capsys, tmp_path):
     from rerun.chunk import RrdReader
 
     entities = {c.entity_path for c in RrdReader(out_dir / "cmp.rrd").stream().to_chunks()}
-    assert "/similarity/case-II_1.05/α/full" in entities
-    assert "/similarity/case-II_1.05/α/model" in entities
+    assert "/similarity/case-II_1.05/pitch/full" in entities
+    assert "/similarity/case-II_1.05/pitch/model" in entities
     assert "/documents/Ledger" in entities
 
 
@@ -355,13 +374,12 @@ def test_usage_errors(capsys, args):
 
 def _exact_similarity(length: float, velocity: float, density: float) -> None:
     from aeroscale.scaling.derive import resolve_document, scaled_document
-    from aeroscale.scaling.rules import Factors
 
     full_case = load_case(FULL)
     model_case = resolve_document(
         scaled_document(full_case, Factors(length, velocity, density)).document
     )
-    factors = sim.inferred_factors(full_case, model_case)
+    factors = infer_factors(full_case, model_case)
     assert factors.length == pytest.approx(length, rel=1e-12)
     assert factors.velocity == pytest.approx(velocity, rel=1e-12)
     assert factors.density == pytest.approx(density, rel=1e-12)

@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from aeroscale.scaling.similarity import Output, ScaleFactors
+from aeroscale.scaling.rules import Factors
+from aeroscale.scaling.similarity import Output, factors_json
 
 #: |fitted − predicted| slope above which an output departs from the classical laws. A truly
 #: similar series reproduces the predicted slope to rounding (1e-12); 0.01 is one percent of
@@ -34,7 +35,7 @@ class SeriesPoint:
     ----------
     label : str
         Its length scale as given (``1:6``).
-    factors : ScaleFactors
+    factors : Factors
     outputs : dict
         Its outputs by name.
     broken : tuple of (str, float)
@@ -42,7 +43,7 @@ class SeriesPoint:
     """
 
     label: str
-    factors: ScaleFactors
+    factors: Factors
     outputs: Mapping[str, Output]
     broken: tuple[tuple[str, float], ...] = ()
 
@@ -217,7 +218,7 @@ class Series:
                 "models": [
                     {
                         "length": p.label,
-                        "factors": p.factors.to_json(),
+                        "factors": factors_json(p.factors),
                         "broken": [{"group": g, "ratio": r} for g, r in p.broken],
                     }
                     for p in self.points

@@ -6,9 +6,9 @@ Scaling Laws"; ``docs/similarity.md``): run both cases completely and compare
 * every **nondimensional** output (V̄_F, ω_F/ω_α, flutter Mach, V̄_D, closed-loop
   max Re λ/ω_α, peak ξ, α, β, β̇/ω_α, H̄, C̄_P, ...) directly: with every Π group kept they
   are equal;
-* every **dimensional** output y of dimension M^m L^l T^t against the model's value divided by
-  its predicted factor n_y = n_ρ^m n_b^(3m+l) (n_b/n_V)^t (the factors are model/full-scale
-  ratios inferred from the reference quantities b, ω_α·b and ρ).
+* every **dimensional** output y against the model's value divided by its predicted factor
+  n_y = ``Factors.of(dimension)`` (prong 1's rules: mass n_ρ n_b³, time n_b/n_V; the factors
+  are the model/full-scale ratios of b, ω_α·b and ρ, ``ledger.infer_factors``).
 
 An output is *held* when its relative error is at most :data:`HELD_RTOL`.
 
@@ -34,6 +34,8 @@ import numpy as np
 
 from aeroscale.case.model import Case
 from aeroscale.errors import CaseError, Problem
+from aeroscale.scaling.dimensions import LENGTH, MASS, TIME, Dimension
+from aeroscale.scaling.rules import Factors
 
 #: An output is held when |ŷ_m − y_f| ≤ HELD_RTOL |y_f|. A truly similar model reproduces
 #: full scale to rounding (3e-10 measured on the paper's DLM ASM, 1e-12 with Theodorsen); the
@@ -47,20 +49,25 @@ HELD_RTOL = 1e-6
 #: smooth over the saturation kinks the sensitivity is meant to show.
 SENSITIVITY_STEP = 0.01
 
-#: Dimension (M, L, T) of each dimensional simulation output of the results document
-#: (per unit span where it is a load). Every other numeric simulation key is nondimensional.
-SIMULATION_DIMENSIONAL: dict[str, tuple[int, int, int]] = {
-    "peak_plunge_m": (0, 1, 0),
-    "speed_si": (0, 1, -1),
-    "peak_flap_rate": (0, 0, -1),
-    "peak_hinge_moment": (1, 1, -2),
-    "peak_stop_moment": (1, 1, -2),
-    "peak_aerodynamic_hinge_moment": (1, 1, -2),
-    "average_power": (1, 1, -3),
-    "average_hinge_power": (1, 1, -3),
-    "average_aerodynamic_power": (1, 1, -3),
-    "peak_power": (1, 1, -3),
-    "t2_s": (0, 0, 1),
+#: Dimensions of the dimensional outputs (per unit span where a load).
+SPEED = LENGTH / TIME
+RATE = TIME**-1
+MOMENT_PER_SPAN = MASS * LENGTH / TIME**2
+POWER_PER_SPAN = MASS * LENGTH / TIME**3
+#: Dimension of each dimensional simulation output of the results document. Every other
+#: numeric simulation key is nondimensional.
+SIMULATION_DIMENSIONAL: dict[str, Dimension] = {
+    "peak_plunge_m": LENGTH,
+    "speed_si": SPEED,
+    "peak_flap_rate": RATE,
+    "peak_hinge_moment": MOMENT_PER_SPAN,
+    "peak_stop_moment": MOMENT_PER_SPAN,
+    "peak_aerodynamic_hinge_moment": MOMENT_PER_SPAN,
+    "average_power": POWER_PER_SPAN,
+    "average_hinge_power": POWER_PER_SPAN,
+    "average_aerodynamic_power": POWER_PER_SPAN,
+    "peak_power": POWER_PER_SPAN,
+    "t2_s": TIME,
 }
 #: The nondimensional simulation outputs compared (the results document's names).
 SIMULATION_NONDIMENSIONAL = (
@@ -79,16 +86,16 @@ SIMULATION_NONDIMENSIONAL = (
     "saturated",
 )
 #: Open-loop outputs: (name, block, key, dimension or None for nondimensional).
-OPEN_LOOP: tuple[tuple[str, str, str, tuple[int, int, int] | None], ...] = (
+OPEN_LOOP: tuple[tuple[str, str, str, Dimension | None], ...] = (
     ("flutter_speed", "flutter", "speed", None),
     ("flutter_frequency_ratio", "flutter", "frequency_ratio", None),
     ("flutter_mach", "flutter", "mach", None),
     ("flutter_reduced_frequency", "flutter", "reduced_frequency", None),
-    ("flutter_speed_si", "flutter", "speed_si", (0, 1, -1)),
-    ("flutter_frequency_hz", "flutter", "frequency_hz", (0, 0, -1)),
+    ("flutter_speed_si", "flutter", "speed_si", SPEED),
+    ("flutter_frequency_hz", "flutter", "frequency_hz", RATE),
     ("divergence_speed", "divergence", "speed", None),
     ("divergence_mach", "divergence", "mach", None),
-    ("divergence_speed_si", "divergence", "speed_si", (0, 1, -1)),
+    ("divergence_speed_si", "divergence", "speed_si", SPEED),
 )
 
 
@@ -97,33 +104,8 @@ OPEN_LOOP: tuple[tuple[str, str, str, tuple[int, int, int] | None], ...] = (
 # ---------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class ScaleFactors:
-    """Model/full-scale ratios of the reference quantities: n_b, n_V (= n_{ω_α b}), n_ρ."""
-
-    length: float
-    velocity: float
-    density: float
-
-    def of(self, dimension: tuple[int, int, int]) -> float:
-        """Predicted factor of a quantity of dimension M^m L^l T^t: mass n_ρ n_b³, time n_b/n_V."""
-        m, l_, t = dimension
-        mass = self.density * self.length**3
-        time = self.length / self.velocity
-        return float(mass**m * self.length**l_ * time**t)
-
-    def to_json(self) -> dict[str, float]:
-        return {"length": self.length, "velocity": self.velocity, "density": self.density}
-
-
-def inferred_factors(full: Case, model: Case) -> ScaleFactors:
-    """n_b, n_V and n_ρ from the two cases' b, ω_α·b and ρ (model / full scale)."""
-    f, m = full.scales, model.scales
-    return ScaleFactors(
-        length=m.semichord / f.semichord,
-        velocity=(m.pitch_frequency * m.semichord) / (f.pitch_frequency * f.semichord),
-        density=m.density / f.density,
-    )
+def factors_json(factors: Factors) -> dict[str, float]:
+    return {"length": factors.length, "velocity": factors.velocity, "density": factors.density}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -142,13 +124,13 @@ class Output:
     value : float or None
         ``None`` when the run did not produce it (no flutter found, a diverged response's
         average power).
-    dimension : tuple of int or None
-        (M, L, T) exponents; ``None`` for a nondimensional output.
+    dimension : Dimension or None
+        ``None`` for a nondimensional output.
     """
 
     name: str
     value: float | None
-    dimension: tuple[int, int, int] | None = None
+    dimension: Dimension | None = None
 
 
 def ratio_label(ratio: float) -> str:
@@ -253,7 +235,7 @@ def relative_error(full: float | None, model: float | None) -> float | None:
 def compare_outputs(
     full: Mapping[str, Output],
     model: Mapping[str, Output],
-    factors: ScaleFactors,
+    factors: Factors,
     rtol: float = HELD_RTOL,
 ) -> list[OutputRow]:
     """Compare the outputs present in both runs, in the full-scale run's order."""
@@ -404,7 +386,7 @@ def attribute(
     rows: Sequence[OutputRow],
     restorations: Sequence[Restoration],
     all_restored: Mapping[str, Output] | None,
-    factors: ScaleFactors,
+    factors: Factors,
     step: float = SENSITIVITY_STEP,
 ) -> list[AttributionRow]:
     """Shares, sensitivities and residual of each output that is not held."""
@@ -453,13 +435,14 @@ def _mapped(output: Output | None, factor: float) -> float | None:
 # Time histories (for the recording)
 # ---------------------------------------------------------------------------------------------
 
-#: Nondimensional histories overlaid in the recording: label → attribute of SimulationResult.
+#: Nondimensional histories overlaid in the recording: name → label (the name is the
+#: attribute of the simulation result: ξ, α, β in rad, β' = dβ/dt̄, H̄ of Eq. 16).
 HISTORIES = {
-    "ξ": "plunge",
-    "α": "pitch",
-    "β": "flap",
-    "β'": "flap_rate",
-    "H̄": "hinge_moment",
+    "plunge": "ξ",
+    "pitch": "α",
+    "flap": "β",
+    "flap_rate": "β'",
+    "hinge_moment": "H̄",
 }
 
 
@@ -470,8 +453,8 @@ def histories(simulations: Iterable[Any]) -> dict[str, dict[str, np.ndarray]]:
         ratio = sim.speed_ratio
         label = f"{sim.name}@{ratio_label(ratio)}" if ratio is not None else sim.name
         series = {"t_bar": np.asarray(sim.time, dtype=float)}
-        for name, attribute_name in HISTORIES.items():
-            series[name] = np.asarray(getattr(sim, attribute_name), dtype=float)
+        for name in HISTORIES:
+            series[name] = np.asarray(getattr(sim, name), dtype=float)
         out[label] = series
     return out
 
@@ -489,7 +472,7 @@ class Similarity:
     ----------
     full, model : str
         Case names.
-    factors : ScaleFactors
+    factors : Factors
     groups : list
         Ledger rows (objects with ``name, expression, full, model, ratio, status``).
     outputs : list of OutputRow
@@ -503,7 +486,7 @@ class Similarity:
 
     full: str
     model: str
-    factors: ScaleFactors
+    factors: Factors
     groups: list[Any]
     outputs: list[OutputRow]
     attribution: list[AttributionRow] = field(default_factory=list)
@@ -527,7 +510,7 @@ class Similarity:
             {
                 "full": self.full,
                 "model": self.model,
-                "factors": self.factors.to_json(),
+                "factors": factors_json(self.factors),
                 "groups": [group_json(g) for g in self.groups],
                 "outputs": [r.to_json() for r in self.outputs],
                 "attribution": [a.to_json() for a in self.attribution],
@@ -554,7 +537,7 @@ def similarity(
     model_name: str,
     full_results: Any,
     model_results: Any,
-    factors: ScaleFactors,
+    factors: Factors,
     groups: Sequence[Any] = (),
     restorations: Sequence[Restoration] = (),
     all_restored: Mapping[str, Output] | None = None,

@@ -18,6 +18,8 @@ import rerun.blueprint as rrb
 from aeroscale_rerun._common import PALETTE, T_BAR, duration_index, grid, slug, unique_slugs
 from aeroscale_rerun._writer import APPLICATION_ID, recording_id
 
+#: Labels of the history names (plain names are the entity paths).
+LABELS = {"plunge": "ξ", "pitch": "α", "flap": "β", "flap_rate": "β'", "hinge_moment": "H̄"}
 #: Colours of the two cases in every overlaid view.
 FULL_COLOUR, MODEL_COLOUR = PALETTE[0], PALETTE[1]
 
@@ -35,7 +37,7 @@ def write_similarity(
     title : str
         Recording name (e.g. ``"similarity: model vs full"``).
     histories : mapping
-        ``{"full": {SIM@RATIO: {"t_bar": array, "ξ": array, ...}}, "model": {...}}``.
+        ``{"full": {SIM@RATIO: {"t_bar": array, "pitch": array, ...}}, "model": {...}}``.
     documents : mapping
         Entity name → Markdown text (the ledger, the outputs, the attribution).
     path : Path
@@ -67,7 +69,9 @@ def write_similarity(
                         columns=rr.Scalars.columns(scalars=np.asarray(data[variable], dtype=float)),
                     )
                 views.append(
-                    rrb.TimeSeriesView(origin=entity, name=f"{label}: {variable} against t̄")
+                    rrb.TimeSeriesView(
+                        origin=entity, name=f"{label}: {LABELS.get(variable, variable)} against t̄"
+                    )
                 )
             tabs.append(grid(views, 2, label))
         doc_views = []

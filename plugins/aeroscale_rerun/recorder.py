@@ -60,7 +60,7 @@ class RerunRecorder(RecorderProvider):
         title : str
             The recording's name.
         histories : mapping
-            ``{"full": {SIM@RATIO: {"t_bar": array, "ξ": array, ...}}, "model": {...}}``:
+            ``{"full": {SIM@RATIO: {"t_bar": array, "pitch": array, ...}}, "model": {...}}``:
             the nondimensional time histories, overlaid per simulation on the ``t_bar``
             timeline.
         documents : mapping

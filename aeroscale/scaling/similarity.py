@@ -350,8 +350,8 @@ class Restoration:
     """
 
     group: str
-    model_value: float
-    full_value: float
+    model_value: float | None
+    full_value: float | None
     restored: Mapping[str, Output]
     lower: Mapping[str, Output] | None = None
     upper: Mapping[str, Output] | None = None

@@ -100,7 +100,7 @@ def compare_files(
     CaseError
         If either case is invalid or the two differ in structure (exit code 2).
     """
-    from aeroscale.scaling.ledger import compare, infer_factors, restorations
+    from aeroscale.scaling.ledger import compare, infer_factors, restore
 
     full, model = _load(full_path), _load(model_path)
     check_same_structure(full, model, str(full_path), str(model_path))
@@ -117,7 +117,7 @@ def compare_files(
     if attribution and broken:
         for g in broken:
             try:
-                pairs = [(r.key, r.value) for r in restorations(full, model, g.name)]
+                pairs = [(m.key, m.value) for m in restore(full, model, g.name)]
             except ValueError as exc:
                 notes.append(f"{g.name}: not restored ({exc})")
                 continue

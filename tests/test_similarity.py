@@ -12,8 +12,6 @@ from functools import cache
 from pathlib import Path
 
 import pytest
-from aeroscale.scaling.ledger import infer_factors
-from aeroscale.scaling.rules import Factors
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -21,6 +19,8 @@ from aeroscale.case.load import load_case
 from aeroscale.cli import main
 from aeroscale.engine import run
 from aeroscale.scaling import similarity as sim
+from aeroscale.scaling.ledger import infer_factors
+from aeroscale.scaling.rules import Factors
 from aeroscale.scaling.series import SeriesPoint, fit_log_slope, requirements, slopes
 from aeroscale.scaling.solutions import compare_files
 

@@ -229,7 +229,9 @@ def test_a_series_departure_becomes_a_refined_requirement():
             "s@1.peak_hinge_moment": sim.Output(
                 "s@1.peak_hinge_moment", value, sim.MOMENT_PER_SPAN
             ),
-            "s@1.saturated": sim.Output("s@1.saturated", float(n**2 > 0.1)),
+            "s@1.time_at_hinge_moment_limit": sim.Output(
+                "s@1.time_at_hinge_moment_limit", 3.0 if n**2 > 0.1 else 0.0
+            ),
         }
         points.append(
             SeriesPoint(f"1:{1 / n:g}", factors, outputs, (("actuator.max_hinge_moment", n),))
@@ -238,8 +240,64 @@ def test_a_series_departure_becomes_a_refined_requirement():
     (hinge,) = [r for r in rows if r.dimensional]
     assert hinge.departs and hinge.predicted == pytest.approx(2.0)
     (req,) = requirements(points, rows)
-    assert "n_b^2.000" in req.text and "saturates" in req.text
+    assert "n_b^2.000" in req.text and "hinge moment limit is reached" in req.text
+    assert "1:1 (3)" in req.text
     assert "actuator.max_hinge_moment" in req.text
+
+
+def test_mach_series_follows_the_predicted_slopes(capsys):
+    """Mach preset (n_V = n_ρ = 1, every group kept): hinge moment per span 2, power per span 1,
+    time 1, frequency −1, rate −1, each fitted to rounding; no refined requirement."""
+    code, out, err = _cli(
+        [
+            "similarity",
+            str(FULL),
+            "--series",
+            "--length",
+            "1,1:2,1:4",
+            "--preset",
+            "mach",
+            "--json",
+        ],
+        capsys,
+    )
+    assert code == 0, err
+    doc = json.loads(out)
+    rows = {r["name"]: r for r in doc["slopes"]}
+    expected = {
+        "case-II@1.05.peak_hinge_moment": 2.0,
+        "case-I@1.average_power": 1.0,
+        "case-II@1.05.peak_flap_rate": -1.0,
+        "flutter_frequency_hz": -1.0,
+        "case-II@1.05.peak_plunge_m": 1.0,
+        "flutter_speed_si": 0.0,
+        "flutter_speed": 0.0,
+    }
+    for name, slope in expected.items():
+        assert rows[name]["predicted_slope"] == pytest.approx(slope, abs=1e-12)
+        # rounding only (exact similarity): 1e-9 in ln y over ln 4 = 1.39
+        assert rows[name]["fitted_slope"] == pytest.approx(slope, abs=1e-9)
+    assert not any(r["departs"] for r in doc["slopes"])
+    assert doc["requirements"] == []
+
+
+def test_geometric_series_reports_the_unscaled_limits():
+    """Geometric preset (only lengths change: n_V = n_b): the predicted slope of a hinge
+    moment per span is 4; the unscaled hinge-moment limit is 6⁴… times too strong, the
+    saturation goes, and the case-II moments depart — a refined requirement naming the limit."""
+    from aeroscale.scaling.solutions import run_series
+
+    series = run_series(FULL, ["1", "1:2", "1:4"], "geometric")
+    rows = {r.name: r for r in series.slopes}
+    hinge = rows["case-II@1.05.peak_hinge_moment"]
+    assert hinge.predicted == pytest.approx(4.0, abs=1e-12)
+    assert rows["case-I@1.peak_hinge_moment"].fitted == pytest.approx(
+        4.0, abs=1e-9
+    )  # no limit reached
+    assert hinge.departs
+    (req,) = [r for r in series.requirements if r.output == hinge.name]
+    assert "actuator.max_hinge_moment is broken" in req.text
+    assert "hinge moment limit is reached" in req.text
 
 
 # ---------------------------------------------------------------------------------------------

@@ -27,6 +27,10 @@ from aeroscale.scaling.similarity import Output, factors_json
 SLOPE_TOLERANCE = 0.01
 
 
+#: The actuator limits whose time at the limit the results document reports.
+LIMITS = ("hinge_moment", "deflection", "rate")
+
+
 @dataclass(frozen=True)
 class SeriesPoint:
     """One model of a series.
@@ -151,7 +155,7 @@ class Requirement:
 
 def requirements(points: Sequence[SeriesPoint], rows: Sequence[SlopeRow]) -> list[Requirement]:
     """Each departing dimensional output in words and numbers, with its likely causes: the
-    groups broken in the series and the models in which the simulation saturated."""
+    groups broken in the series and the models in which a limit was reached (for how long)."""
     out = []
     base = points[0]
     for row in rows:
@@ -178,9 +182,18 @@ def requirements(points: Sequence[SeriesPoint], rows: Sequence[SlopeRow]) -> lis
                 worst, worst_label = ratio, p.label
         causes: list[str] = []
         prefix = row.name.rsplit(".", 1)[0]
-        saturated = [p.label for p in points if _value(p.outputs.get(f"{prefix}.saturated")) == 1.0]
-        if "." in row.name and saturated:
-            causes.append(f"the actuator saturates in {', '.join(saturated)}")
+        if "." in row.name:
+            for limit in LIMITS:
+                at = [
+                    f"{p.label} ({value:.3g})"
+                    for p in points
+                    if (value := _value(p.outputs.get(f"{prefix}.time_at_{limit}_limit")))
+                ]
+                if at:
+                    causes.append(
+                        f"the {limit.replace('_', ' ')} limit is reached (t̄ at it) in "
+                        + ", ".join(at)
+                    )
         broken: dict[str, list[str]] = {}
         for p in points:
             for group, ratio in p.broken:

@@ -82,6 +82,9 @@ SIMULATION_NONDIMENSIONAL = (
     "t1",
     "t2",
     "time_saturated",
+    "time_at_hinge_moment_limit",
+    "time_at_deflection_limit",
+    "time_at_rate_limit",
     "final_pitch_amplitude",
     "saturated",
 )

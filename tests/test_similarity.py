@@ -409,6 +409,15 @@ def test_bad_series_lengths_are_usage_errors(capsys, length, message):
     assert out == ""
 
 
+def test_unknown_series_preset_is_a_usage_error(capsys):
+    code, out, err = _cli(
+        ["similarity", str(FULL), "--series", "--length", "1,1:2", "--preset", "mahc", "--json"],
+        capsys,
+    )
+    assert code == 4 and out == "" and "Traceback" not in err
+    assert "--preset mahc" in err and "mach" in err
+
+
 @pytest.mark.parametrize(
     "args",
     [

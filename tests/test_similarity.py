@@ -87,6 +87,23 @@ def test_a_truly_similar_pair_holds_every_output():
     assert saturated.full == saturated.model == 1.0
 
 
+def test_a_model_written_by_scale_is_similar(capsys, tmp_path):
+    """A heavy-gas model written by ``aeroscale scale`` (extends + [scaling]): every group kept,
+    every output held — the [scaling] table is how the model was made, not its structure."""
+    model = tmp_path / "model.toml"
+    code, _, err = _cli(
+        ["scale", str(FULL), "--length", "1:3", "--preset", "heavy-gas", "-o", str(model)], capsys
+    )
+    assert code == 0, err
+    code, out, err = _cli(["similarity", str(FULL), str(model), "--json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["factors"]["length"] == pytest.approx(1 / 3, rel=1e-12)
+    assert doc["factors"]["density"] != pytest.approx(1.0)
+    assert not [g for g in doc["groups"] if g["status"] == "broken"]
+    assert all(row["held"] for row in doc["outputs"])
+
+
 def test_dimensional_outputs_are_compared_through_their_predicted_factor():
     result = _compared(SIMILAR)
     rows = {r.name: r for r in result.outputs}

@@ -167,11 +167,13 @@ def _print_tables(result: Any, series: bool) -> None:
             "held" if row.held else "NOT HELD",
         )
     console.print(table)
-    groups = Table(title="similarity ledger")
+    kept = sum(g.status == "kept" for g in result.groups)
+    groups = Table(title=f"similarity ledger: {kept} groups kept (all in similarity.md), and")
     for column in ("group", "full scale", "model", "ratio", "status"):
         groups.add_column(column)
     for g in result.groups:
-        groups.add_row(g.name, number(g.full), number(g.model), number(g.ratio), g.status)
+        if g.status != "kept":
+            groups.add_row(g.name, number(g.full), number(g.model), number(g.ratio), g.status)
     console.print(groups)
     for line in headline(result):
         console.print(line.replace("`", ""))

@@ -260,6 +260,10 @@ def compare_outputs(
 # ---------------------------------------------------------------------------------------------
 
 
+#: Provider tables that say how a case was derived, not what it is: not structure.
+DERIVATION_TABLES = ("scaling",)
+
+
 def structure_problems(full: Case, model: Case, full_label: str, model_label: str) -> list[Problem]:
     """What makes two cases incomparable: a flap in one only, other provider kinds, other
     simulations. Empty when they have the same structure."""
@@ -280,7 +284,7 @@ def structure_problems(full: Case, model: Case, full_label: str, model_label: st
     if (full.section.flap is None) != (model.section.flap is None):
         where = full_label if full.section.flap is not None else model_label
         differ(f"a flap in {where} only", "section.flap")
-    sections = sorted(set(full.providers) | set(model.providers))
+    sections = sorted((set(full.providers) | set(model.providers)) - set(DERIVATION_TABLES))
     for section in sections:
         a, b = full.providers.get(section), model.providers.get(section)
         if a is None or b is None:

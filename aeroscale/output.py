@@ -12,7 +12,8 @@ import math
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -83,15 +84,22 @@ def _json_writer(document: Any) -> Callable[[Path], object]:
     return lambda path: path.write_text(json.dumps(document, indent=2) + "\n")
 
 
+@contextmanager
+def recorder_call(kind: str) -> Iterator[None]:
+    """Report whatever a recorder raises as that plugin's failure (exit code 3)."""
+    try:
+        yield
+    except Exception as exc:
+        raise PluginError(
+            f"recorder '{kind}' failed: {type(exc).__name__}: {exc}"
+            " (run with --no-record to skip the recording)"
+        ) from exc
+
+
 def _recorder_writer(recorder: RecorderProvider, results: Any) -> Callable[[Path], object]:
     def write(path: Path) -> None:
-        try:
+        with recorder_call(recorder.kind):
             recorder.record(results, path)
-        except Exception as exc:  # a plugin's failure, reported as such (exit code 3)
-            raise PluginError(
-                f"recorder '{recorder.kind}' failed: {type(exc).__name__}: {exc}"
-                " (run with --no-record to skip the recording)"
-            ) from exc
 
     return write
 

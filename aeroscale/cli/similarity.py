@@ -107,7 +107,7 @@ def _rerun_recorder() -> Any:
 
 
 def _recording(recorder: Any, sim: Any) -> Any:
-    from aeroscale.errors import PluginError
+    from aeroscale.output import recorder_call
     from aeroscale.scaling.report import group_rows, markdown, table
 
     documents = {
@@ -119,15 +119,10 @@ def _recording(recorder: Any, sim: Any) -> Any:
     }
 
     def write(path: Path) -> None:
-        try:
+        with recorder_call(recorder.kind):
             recorder.record_similarity(
                 f"similarity: {sim.model} vs {sim.full}", sim.histories, documents, path
             )
-        except Exception as exc:  # a plugin's failure, reported as such (exit code 3)
-            raise PluginError(
-                f"recorder 'rerun' failed: {type(exc).__name__}: {exc}"
-                " (run with --no-record to skip the recording)"
-            ) from exc
 
     return write
 

@@ -78,8 +78,9 @@ def similarity_command(
 def _write(folder: Path, result: Any, document: Any, record: bool) -> dict[str, Path]:
     from aeroscale.output import write_folder
     from aeroscale.scaling.report import markdown, series_markdown
+    from aeroscale.scaling.series import Series
 
-    text = series_markdown(result) if not hasattr(result, "outputs") else markdown(result)
+    text = series_markdown(result) if isinstance(result, Series) else markdown(result)
     writers: dict[str, Any] = {
         "report": ("similarity.md", lambda p: p.write_text(text, encoding="utf-8")),
         "results": (

@@ -393,9 +393,13 @@ def test_different_structure_is_an_invalid_case(capsys, tmp_path):
     code, out, err = _cli(["similarity", str(FULL), str(path), "--json"], capsys)
     assert code == 2 and out == ""
     assert "Traceback" not in err
-    assert "a flap in" in err and str(FULL) in err
-    assert f"{path}:" in err or f"{path}: " in err
-    assert "[actuator] in" in err  # and every other difference, one line each
+    lines = err.splitlines()
+    # One line per difference, each at the table that differs, in the file that has it.
+    flap_line = FULL.read_text().splitlines().index("[section.flap]") + 1
+    assert f"{FULL}:{flap_line}: [section.flap] a flap in {FULL} only" in lines[0]
+    actuator_line = FULL.read_text().splitlines().index("[actuator]") + 1
+    assert any(f"{FULL}:{actuator_line}: [actuator] in {FULL} only" in line for line in lines)
+    assert lines[-1].endswith("nothing was run")
 
 
 def test_different_simulations_are_an_invalid_case(capsys, tmp_path):

@@ -266,39 +266,54 @@ DERIVATION_TABLES = ("scaling",)
 
 def structure_problems(full: Case, model: Case, full_label: str, model_label: str) -> list[Problem]:
     """What makes two cases incomparable: a flap in one only, other provider kinds, other
-    simulations. Empty when they have the same structure."""
-    problems: list[Problem] = []
+    simulations. Empty when they have the same structure. Each problem is located at the
+    table (or key) that differs, in the file that has it (through ``extends``)."""
+    from aeroscale.case.compose import Origin, locate
 
-    def differ(message: str, section: str | None = None, key: str | None = None) -> None:
+    problems: list[Problem] = []
+    labels = {id(full): full_label, id(model): model_label}
+
+    def differ(
+        message: str, case: Case, path: tuple[str | int, ...], section: str, key: str | None = None
+    ) -> None:
+        origin = locate(case.origins, path, Origin(labels[id(case)], None))
         problems.append(
             Problem(
                 message,
-                file=model_label,
+                file=origin.file,
+                line=origin.line,
                 section=section,
                 key=key,
                 hint=f"similarity compares two cases of the same structure; {full_label} is the "
-                "full-scale case",
+                f"full-scale case, {model_label} the model",
             )
         )
 
     if (full.section.flap is None) != (model.section.flap is None):
-        where = full_label if full.section.flap is not None else model_label
-        differ(f"a flap in {where} only", "section.flap")
+        has = full if full.section.flap is not None else model
+        differ(f"a flap in {labels[id(has)]} only", has, ("section", "flap"), "section.flap")
     sections = sorted((set(full.providers) | set(model.providers)) - set(DERIVATION_TABLES))
     for section in sections:
         a, b = full.providers.get(section), model.providers.get(section)
         if a is None or b is None:
-            where = full_label if b is None else model_label
-            differ(f"[{section}] in {where} only", section)
+            has = full if b is None else model
+            differ(f"in {labels[id(has)]} only", has, (section,), section)
         elif a.kind != b.kind:
-            differ(f'kind "{b.kind}" here, "{a.kind}" in {full_label}', section, "kind")
+            differ(
+                f'kind "{b.kind}" in the model, "{a.kind}" in {full_label}',
+                model,
+                (section, "kind"),
+                section,
+                "kind",
+            )
     sims_f = [(s.name, s.disturbance.kind, tuple(s.speed_ratios)) for s in full.simulations]
     sims_m = [(s.name, s.disturbance.kind, tuple(s.speed_ratios)) for s in model.simulations]
     if sims_f != sims_m:
         differ(
-            "different simulations: "
-            + _describe(sims_m)
-            + f" here, {_describe(sims_f)} in {full_label}",
+            f"different simulations: {_describe(sims_m)} in the model, {_describe(sims_f)} in "
+            f"{full_label}",
+            model if model.simulations else full,
+            ("simulation", 0),
             "simulation",
         )
     return problems

@@ -15,12 +15,14 @@ from typing import ClassVar
 import numpy as np
 import pytest
 from aeroscale_actuators.flap import FlapActuator, FlapSettings
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from aeroscale.case.load import load_case, load_case_text
 from aeroscale.cli import main
 from aeroscale.errors import CaseError
 from aeroscale.plugins import build_registry
-from aeroscale.providers import Provider
+from aeroscale.providers import Provider, ScalingPresetProvider
 from aeroscale.scaling.derive import scaled_document
 from aeroscale.scaling.dimensions import (
     Dimension,
@@ -203,6 +205,7 @@ def test_density_as_repeating_variable(full_control) -> None:
 class _StrokeSettings(FlapSettings):
     stroke: float = setting(0.01, description="Actuator stroke.", unit="m", gt=0.0)
     stall_force: float = setting(50.0, description="Stall force per span.", unit="N/m", gt=0.0)
+    response_time: float = setting(0.02, description="Response time.", unit="s", gt=0.0)
 
 
 class _StrokeActuator(FlapActuator):
@@ -248,6 +251,28 @@ def test_a_third_party_providers_settings_join_the_matrix() -> None:
     values = {v.key: v for v in scaled.values}
     assert values["actuator.stroke"].factor == pytest.approx(0.5)
     assert values["actuator.stall_force"].factor == pytest.approx(1.5 * 0.5 * 4.0)
+    assert values["actuator.response_time"].factor == pytest.approx(0.5 / 2.0)  # seconds: n_b/n_V
+    assert groups["actuator.response_time"].expression == "actuator.response_time ω_α"
+
+
+def test_gust_amplitude_and_length_scale(tmp_path) -> None:
+    """A 1−cos gust: w₀/(b ω_α) and L_g/b kept, so w₀ × n_V and L_g × n_b."""
+    from tests.conftest import FULL_CASES
+
+    gust = (
+        '\n[[simulation]]\nname = "gust"\nspeed_ratios = [1.0]\nduration = 50.0\n'
+        'disturbance = { kind = "1-cos", amplitude = "12.5 ft/s", length = "20 m" }\n'
+    )
+    full = tmp_path / "full.toml"
+    full.write_text((FULL_CASES / "full_scale_control.toml").read_text() + gust)
+    scaling = 'kind = "similarity"\nlength = 0.5\nvelocity = 2.0\ndensity = 1.5'
+    model = load_case(_model(tmp_path, full, scaling))
+    simulation = model.settings["simulation"][-1]["disturbance"]
+    assert simulation["amplitude"] == pytest.approx(12.5 * 0.3048 * 2.0, rel=1e-14)
+    assert simulation["length"] == pytest.approx(20 * 0.5, rel=1e-14)
+    rows = {r.name: r for r in compare(load_case(full), model)}
+    assert rows["simulation.gust.disturbance.amplitude"].status == KEPT
+    assert rows["simulation.gust.disturbance.length"].expression == "L_g[gust]/b"
 
 
 def test_a_unit_the_matrix_cannot_carry_names_the_plugin_and_key() -> None:
@@ -396,6 +421,19 @@ def test_restore_puts_one_group_back(tmp_path) -> None:
         restore(full, model, "reynolds_number")
 
 
+def test_restore_the_mach_group_gives_the_flow_explicitly() -> None:
+    """The GSM flies in sea-level air: restoring a_∞/(b ω_α) gives its flow as explicit
+    values (the atmosphere goes), a = 340.294/6, and leaves the hinge-moment group broken."""
+    full = load_case(PAPER / "full_scale_case_i.toml")
+    path = PAPER / "gsm_control.toml"
+    modifiers = restore(full, load_case(path), "flow.speed_of_sound")
+    fixed = load_case(path, modifiers=modifiers)
+    assert fixed.scales.speed_of_sound == pytest.approx(340.294 / 6, rel=1e-14)
+    assert fixed.scales.density == 1.225
+    broken = {r.name for r in compare(full, fixed) if r.status == BROKEN}
+    assert broken == {"actuator.max_hinge_moment"}
+
+
 def test_one_case_ledger(full_control) -> None:
     rows = {r.name: r for r in ledger(full_control)}
     assert rows["section.mass_ratio"].full == pytest.approx(25.6)
@@ -482,6 +520,23 @@ def test_scale_bad_options_are_usage_errors(tmp_path, capsys, options, message) 
     assert code == 4, err
     assert message in err and "Traceback" not in err
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_scaling_without_extends_is_refused(tmp_path, capsys) -> None:
+    from tests.conftest import FULL_CASES
+
+    path = tmp_path / "alone.toml"
+    text = (FULL_CASES / "full_scale.toml").read_text()
+    path.write_text(text + '\n[scaling]\nkind = "similarity"\nlength = "1:6"\n')
+    line = len(text.splitlines()) + 2
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 2
+    assert f"{path}:{line}: [scaling] a [scaling] table scales the case its file extends" in err
+    # nor in the root of a chain: it would be silently ignored
+    child = tmp_path / "child.toml"
+    child.write_text('schema = 1\nextends = "alone.toml"\n\n[case]\nname = "c"\n')
+    code, _, err = _cli(["check", str(child)], capsys)
+    assert code == 2 and "extends none" in err
 
 
 @pytest.mark.parametrize(
@@ -573,3 +628,93 @@ def test_the_papers_models_break_exactly_their_departures() -> None:
         "actuator.max_hinge_moment",
     }
     assert not broken(full, "asm_similar_control.toml")
+
+
+def test_scaling_doc_is_up_to_date() -> None:
+    from aeroscale.scaling.reference import update
+    from tests.conftest import ROOT
+
+    text = (ROOT / "docs" / "scaling.md").read_text(encoding="utf-8")
+    assert update(text) == text, (
+        "docs/scaling.md is stale: run `python -m aeroscale.scaling.reference docs/scaling.md`"
+    )
+    assert text.count("<!-- BEGIN generated:") == 2
+
+
+_LOG_FACTOR = st.floats(min_value=-2.0, max_value=2.0, allow_nan=False)
+
+
+@settings(derandomize=True, database=None, deadline=None, max_examples=40)
+@given(log_b=_LOG_FACTOR, log_v=_LOG_FACTOR, log_rho=_LOG_FACTOR)
+def test_any_factors_keep_every_group(pzt_case, log_b, log_v, log_rho) -> None:
+    """Factors from 10⁻² to 10²: the derived document keeps every modelled group to round-off
+    (a few ulps per factor: 1e-13 relative) and its inferred factors are the ones given."""
+    from aeroscale.scaling.derive import resolve_document
+
+    factors = Factors(10**log_b, 10**log_v, 10**log_rho)
+    model = resolve_document(scaled_document(pzt_case, factors).document)
+    inferred = infer_factors(pzt_case, model)
+    for name in ("length", "velocity", "density"):
+        assert getattr(inferred, name) == pytest.approx(getattr(factors, name), rel=1e-13)
+    for row in compare(pzt_case, model):
+        if row.status != NOT_MODELLED:
+            assert row.status == KEPT, row
+            assert row.ratio is None or abs(row.ratio - 1) < 1e-13, row
+
+
+# --- more bad input --------------------------------------------------------------------------
+
+
+class _OddSettings(FlapSettings):
+    wobble: float = setting(1.0, description="A unit pint does not know.", unit="blorps")
+
+
+class _OddActuator(FlapActuator):
+    kind: ClassVar[str] = "odd-flap"
+    summary: ClassVar[str] = "test only"
+    Settings: ClassVar[type[Settings]] = _OddSettings
+
+
+def test_an_unknown_unit_names_the_plugin_and_key() -> None:
+    registry = _third_party_registry(_OddActuator)
+    case = load_case_text(_with_actuator("odd-flap"), "odd.toml", registry=registry)
+    with pytest.raises(CaseError, match=r"\[actuator\] wobble: unit 'blorps' is not a unit pint"):
+        case_quantities(case)
+
+
+class _BrokenPreset(ScalingPresetProvider):
+    kind: ClassVar[str] = "broken"
+    summary: ClassVar[str] = "test only"
+
+    def rule(self, request):
+        raise ZeroDivisionError("oops")
+
+
+def test_a_failing_preset_is_a_plugin_error(tmp_path) -> None:
+    from aeroscale.errors import PluginError
+
+    registry = _third_party_registry(_BrokenPreset)
+    path = _model(tmp_path, FULL_CONTROL, 'kind = "similarity"\npreset = "broken"\nlength = 0.5')
+    with pytest.raises(PluginError, match="preset 'broken' of plugin 'test-plugin' failed"):
+        load_case(path, registry)
+
+
+def test_scaling_that_is_not_a_table(tmp_path, capsys) -> None:
+    path = tmp_path / "m.toml"
+    path.write_text(f'schema = 1\nextends = "{FULL_CONTROL.as_posix()}"\nscaling = 3\n')
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 2 and f"{path}:3: scaling: expected a table" in err, err
+
+
+def test_restore_refuses_a_reference_quantity(full_control) -> None:
+    with pytest.raises(ValueError, match=r"no group 'section\.semichord'"):
+        restore(full_control, full_control, "section.semichord")
+
+
+@pytest.mark.parametrize("where", ["folder", "missing-parent"])
+def test_scale_output_must_be_a_file_in_an_existing_folder(tmp_path, capsys, where) -> None:
+    out = tmp_path if where == "folder" else tmp_path / "no" / "model.toml"
+    argv = ["scale", str(FULL_CONTROL), "--length", "1:6", "-o", str(out)]
+    code, _, err = _cli(argv, capsys)
+    assert code == 4 and "Traceback" not in err, err
+    assert ("is a folder" if where == "folder" else "does not exist") in err

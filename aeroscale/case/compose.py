@@ -10,13 +10,14 @@ The merge is a pipeline of steps over a :class:`Composition` (document, origins)
       → for each derived file, nearest the base first:
           transforms(composition, derived layer)   # insertion point, see below
           merge(composition, derived layer)        # the derived file's tables
-      → merge(composition, modifiers)              # --set: the most derived layer
+      → merge(composition, modifier), in order     # --set: the most derived layers
 
 A *transform* is a callable ``(Composition, Layer) -> Composition`` run before a derived file's
 own tables merge, with the composition of its bases: the place where a step that derives values
 from the base (e.g. a ``[scaling]`` table producing a scaled model) goes, so that the derived
-file's explicit values still override what it derived. :func:`compose` takes them as
-``transforms=``; none is built in yet.
+file's explicit values still override what it derived. :func:`compose`, :func:`compose_text`
+and :func:`compose_layers` take them as ``transforms=`` (none by default); the loader
+(:mod:`aeroscale.case.load`) is where a built-in step such as issue 8's ``[scaling]`` is passed.
 
 Merge rules (documented for users in ``docs/case-files.md``):
 
@@ -133,6 +134,8 @@ def parse_modifier(text: str, option: str = "--set") -> Modifier:
             f"{shown}: {key!r} is not a dotted key (letters, digits, '_' and '-' between dots, "
             "e.g. section.pitch.frequency)"
         )
+    if parts[0] in ("schema", "extends"):
+        raise UsageError(f"{shown}: {parts[0]} belongs to each case file and cannot be set")
     raw = raw.strip()
     if not raw:
         raise UsageError(f"{shown}: no value after '=' (the value is TOML, e.g. {key}=20)")
@@ -211,16 +214,17 @@ def locate(
 # --------------------------------------------------------------------------------- reading
 
 
-def read_text(path: Path, label: str, *, line: int | None = None) -> str:
-    """The text of a case file; a problem is located at ``label`` (``line`` if given)."""
+def read_text(path: Path, label: str, via: tuple[str, ...] = ()) -> str:
+    """The text of a case file; a problem names ``label`` (and ``via``, for a base)."""
     try:
         return path.read_bytes().decode("utf-8-sig")  # a byte-order mark is not TOML
     except FileNotFoundError:
-        raise CaseError([Problem("no such file", file=label, hint="check the path")]) from None
+        problem = Problem("no such file", file=label, hint="check the path", via=via)
     except UnicodeDecodeError as exc:
-        raise CaseError([Problem(f"not UTF-8 text ({exc.reason})", file=label, line=1)]) from None
+        problem = Problem(f"not UTF-8 text ({exc.reason})", file=label, line=1, via=via)
     except OSError as exc:
-        raise CaseError([Problem(f"cannot read: {exc.strerror}", file=label, line=line)]) from None
+        problem = Problem(f"cannot read: {exc.strerror}", file=label, via=via)
+    raise CaseError([problem])
 
 
 def parse_layer(
@@ -247,24 +251,24 @@ def parse_layer(
         ) from None
     locator = LineLocator(text)
     origins: dict[KeyPath, Origin] = {}
-    for key_path in _paths(document):
+    for key_path in key_paths(document):
         origins[key_path] = Origin(label, locator.line(key_path), via)
     extends = document.pop("extends", None)
     return Layer(label, path, document, origins, extends, via)
 
 
-def _paths(node: Any, prefix: KeyPath = ()) -> Iterator[KeyPath]:
+def key_paths(node: Any, prefix: KeyPath = ()) -> Iterator[KeyPath]:
     """Every key path of tables, array-of-table elements and values in ``node``."""
     if isinstance(node, dict):
         for key, value in node.items():
             child = (*prefix, key)
             yield child
-            yield from _paths(value, child)
+            yield from key_paths(value, child)
     elif isinstance(node, list) and node and all(isinstance(item, dict) for item in node):
         for index, item in enumerate(node):
             child = (*prefix, index)
             yield child
-            yield from _paths(item, child)
+            yield from key_paths(item, child)
 
 
 def read_chain(top: Layer) -> list[Layer]:
@@ -326,7 +330,7 @@ def read_chain(top: Layer) -> list[Layer]:
                 "name a .toml case file",
                 [*chain, label],
             )
-        text = read_text(base_path, label)
+        text = read_text(base_path, label, via)
         layer = parse_layer(text, label, base_path, via)
         problem = schema_problem(layer.document.get("schema"))
         if problem is not None:
@@ -412,7 +416,11 @@ def _merge_table(
             entries = existing if isinstance(existing, list) else []
             for index, item in value.items():
                 if not 0 <= index < len(entries) or not isinstance(entries[index], dict):
-                    last = f"end at {len(entries) - 1}" if entries else "there is none"
+                    hint = (
+                        f"indexes start at 0 and end at {len(entries) - 1}"
+                        if entries
+                        else f"the case has no [[{key}]] entries to modify"
+                    )
                     raise CaseError(
                         [
                             _problem(
@@ -420,7 +428,7 @@ def _merge_table(
                                 f"there is no entry {index}",
                                 source_origins.get((*child, index)),
                                 child,
-                                f"indexes start at 0 and {last}",
+                                hint,
                             )
                         ]
                     )
@@ -473,7 +481,7 @@ def modifier_layer(modifiers: Sequence[Modifier]) -> Layer:
         for key in [p for p in origins if p[: len(path)] == path]:
             del origins[key]
         origins[path] = origin
-        for sub in _paths(modifier.value):
+        for sub in key_paths(modifier.value):
             origins[(*path, *sub)] = origin
     return Layer(COMMAND_LINE, None, document, origins)
 
@@ -498,8 +506,8 @@ def compose_layers(
         for transform in transforms:
             composition = transform(composition, layer)
         composition = merge(composition, layer)
-    if modifiers:
-        composition = merge(composition, modifier_layer(modifiers))
+    for modifier in modifiers:  # in order: each a layer of its own, a later one wins
+        composition = merge(composition, modifier_layer([modifier]))
     top = layers[0]
     if "schema" in top.document:
         document = {"schema": top.document["schema"], **composition.document}

@@ -114,7 +114,7 @@ OUTPUTS = {
 
 #: Not-modelled groups: name → expression.
 NOT_MODELLED = {
-    "reynolds_number": "ρ V (2b)/μ_air",
+    "reynolds_number": "ρ V (2b)/η",  # η: the gas's dynamic viscosity
     "froude_number": "V²/(g b)",
     "ratio_of_specific_heats": "γ = c_p/c_v",
 }
@@ -320,6 +320,11 @@ def _order(item: tuple[str, Fraction]) -> tuple[int, str]:
     return (rank, key)
 
 
+def symbol(key: str) -> str:
+    """The symbol of a key in expressions (the paper's notation, else the key itself)."""
+    return _symbol(key)
+
+
 def _symbol(key: str) -> str:
     if key in SYMBOLS:
         return SYMBOLS[key]
@@ -346,7 +351,8 @@ _SIMULATION_SYMBOLS = {
 _SUPERSCRIPTS = str.maketrans("0123456789-/", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻ᐟ")
 
 
-def _power(symbol: str, exponent: Fraction) -> str:
+def power_text(symbol: str, exponent: Fraction) -> str:
+    """``b²``, ``n_V⁻¹``, ``b^(1/2)``: a symbol to an exact power."""
     if exponent == 1:
         return symbol
     if exponent.denominator == 1:
@@ -358,10 +364,10 @@ def _expression(exponents: Sequence[tuple[str, Fraction]]) -> str:
     """``q/(m b² ω_α²)``-style text of a product of powers."""
     numerator = [(k, e) for k, e in exponents if e > 0]
     denominator = sorted(((k, -e) for k, e in exponents if e < 0), key=_order)
-    top = " ".join(_power(_symbol(k), e) for k, e in numerator) or "1"
+    top = " ".join(power_text(_symbol(k), e) for k, e in numerator) or "1"
     if not denominator:
         return top
-    bottom = " ".join(_power(_symbol(k), e) for k, e in denominator)
+    bottom = " ".join(power_text(_symbol(k), e) for k, e in denominator)
     return f"{top}/({bottom})" if len(denominator) > 1 else f"{top}/{bottom}"
 
 
@@ -375,4 +381,6 @@ __all__ = [
     "dimensional_groups",
     "output_groups",
     "pi_groups",
+    "power_text",
+    "symbol",
 ]

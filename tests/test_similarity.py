@@ -196,7 +196,7 @@ def test_attribution_arithmetic():
         sim.Restoration("g1", 2.0, 1.0, {"y": sim.Output("y", math.exp(0.1))}),
         sim.Restoration("g2", 3.0, 1.0, {"y": sim.Output("y", math.exp(0.25))}),
     ]
-    out = {a.group: a for a in sim.attribute(rows, restorations, full, factors)}
+    out = {a.group: a for a in sim.attribute(rows, restorations, full)}
     assert out["g1"].share == pytest.approx(2 / 3)
     assert out["g2"].share == pytest.approx(1 / 6)
     assert out["residual"].share == pytest.approx(1 / 6)

@@ -408,10 +408,11 @@ def attribute(
     rows: Sequence[OutputRow],
     restorations: Sequence[Restoration],
     all_restored: Mapping[str, Output] | None,
-    factors: Factors,
     step: float = SENSITIVITY_STEP,
 ) -> list[AttributionRow]:
-    """Shares, sensitivities and residual of each output that is not held."""
+    """Shares, sensitivities and residual of each output that is not held.
+
+    ``step`` is the h of the variants ``lower``/``upper`` of each restoration (π e^{∓h})."""
     out: list[AttributionRow] = []
     for row in rows:
         if row.held:
@@ -565,8 +566,10 @@ def similarity(
     all_restored: Mapping[str, Output] | None = None,
     rtol: float = HELD_RTOL,
     notes: Sequence[str] = (),
+    step: float = SENSITIVITY_STEP,
 ) -> Similarity:
-    """Compare two finished runs (``Results``) and attribute the discrepancies."""
+    """Compare two finished runs (``Results``) and attribute the discrepancies (``step``: the
+    h of the restorations' sensitivity variants)."""
     rows = compare_outputs(
         outputs_of(full_results.to_json()), outputs_of(model_results.to_json()), factors, rtol
     )
@@ -576,7 +579,7 @@ def similarity(
         factors=factors,
         groups=list(groups),
         outputs=rows,
-        attribution=attribute(rows, restorations, all_restored, factors),
+        attribution=attribute(rows, restorations, all_restored, step),
         rtol=rtol,
         histories={
             "full": histories(full_results.simulations),

@@ -151,6 +151,7 @@ def compare_files(
         all_restored,
         rtol,
         notes,
+        sensitivity_step,
     )
 
 

@@ -171,6 +171,17 @@ def test_attribution_with_two_broken_groups():
     assert zeta.sensitivity is not None and abs(zeta.sensitivity) < 0.05
 
 
+def test_report_says_what_moves_the_flutter_speed():
+    from aeroscale.scaling.report import headline, markdown
+
+    result = _compared(TWO_BROKEN)
+    (line,) = [x for x in headline(result) if x.startswith("`flutter_speed`")]
+    assert "(-10.39%)" in line and "`section.mass_ratio` 9" in line and "residual" in line
+    text = markdown(result)
+    assert "## Attribution" in text and "| `flutter_speed` | `all` |" in text
+    assert text.count("**not held**") == len(result.not_held)
+
+
 def test_sensitivity_matches_the_secant_of_the_restoration():
     """∂ln y/∂ln π (central, h = 0.01) against the secant over the whole restoration: they
     agree to the curvature of ln V̄_F(ln μ) over ln(25.6/20.241) = 0.235 (a few percent)."""

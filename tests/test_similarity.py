@@ -380,6 +380,26 @@ def test_cli_writes_report_json_and_recording(capsys, tmp_path):
     assert "/documents/Ledger" in entities
 
 
+def test_a_failing_recorder_leaves_nothing(capsys, monkeypatch, tmp_path):
+    import aeroscale.cli.similarity as command
+
+    class Failing:
+        kind = "rerun"
+
+        def record_similarity(self, title, histories, documents, path):
+            Path(path).write_bytes(b"half a recording")
+            raise RuntimeError("disk full")
+
+    monkeypatch.setattr(command, "_rerun_recorder", Failing)
+    out_dir = tmp_path / "cmp"
+    code, _, err = _cli(
+        ["similarity", str(FULL), str(SIMILAR), "--no-attribution", "-o", str(out_dir)], capsys
+    )
+    assert code == 3 and "Traceback" not in err
+    assert "recorder 'rerun' failed: RuntimeError: disk full" in err and "--no-record" in err
+    assert list(tmp_path.iterdir()) == []  # neither the folder nor a staging folder
+
+
 def test_cli_never_replaces_a_users_folder(capsys, tmp_path):
     mine = tmp_path / "mine"
     mine.mkdir()

@@ -202,26 +202,27 @@ def test_density_as_repeating_variable(full_control) -> None:
 # --- a third party's settings ----------------------------------------------------------------
 
 
+def _test_actuator(kind: str, settings: type[Settings]) -> type[FlapActuator]:
+    """A third party's flap actuator with its own settings (test only)."""
+    return type(
+        f"Test_{kind}", (FlapActuator,), {"kind": kind, "summary": "test", "Settings": settings}
+    )
+
+
 class _StrokeSettings(FlapSettings):
     stroke: float = setting(0.01, description="Actuator stroke.", unit="m", gt=0.0)
     stall_force: float = setting(50.0, description="Stall force per span.", unit="N/m", gt=0.0)
     response_time: float = setting(0.02, description="Response time.", unit="s", gt=0.0)
 
 
-class _StrokeActuator(FlapActuator):
-    kind: ClassVar[str] = "stroke-flap"
-    summary: ClassVar[str] = "test only"
-    Settings: ClassVar[type[Settings]] = _StrokeSettings
+_StrokeActuator = _test_actuator("stroke-flap", _StrokeSettings)
 
 
 class _HotSettings(FlapSettings):
     coil_temperature: float = setting(300.0, description="Coil temperature.", unit="K")
 
 
-class _HotActuator(FlapActuator):
-    kind: ClassVar[str] = "hot-flap"
-    summary: ClassVar[str] = "test only"
-    Settings: ClassVar[type[Settings]] = _HotSettings
+_HotActuator = _test_actuator("hot-flap", _HotSettings)
 
 
 def _third_party_registry(*providers: type[Provider]):
@@ -283,6 +284,15 @@ def test_a_unit_the_matrix_cannot_carry_names_the_plugin_and_key() -> None:
     text = str(info.value)
     assert "[actuator] coil_temperature:" in text
     assert "temperature" in text and "test-plugin" in text
+
+
+def test_scaling_a_case_with_an_unscalable_unit_is_a_case_error(tmp_path) -> None:
+    registry = _third_party_registry(_HotActuator)
+    full = tmp_path / "hot.toml"
+    full.write_text(_with_actuator("hot-flap"))
+    model = _model(tmp_path, full, 'kind = "similarity"\npreset = "mach"\nlength = "1:6"')
+    with pytest.raises(CaseError, match=r"coil_temperature: .*plugin 'test-plugin'"):
+        load_case(model, registry)
 
 
 # --- rules -----------------------------------------------------------------------------------
@@ -669,10 +679,7 @@ class _OddSettings(FlapSettings):
     wobble: float = setting(1.0, description="A unit pint does not know.", unit="blorps")
 
 
-class _OddActuator(FlapActuator):
-    kind: ClassVar[str] = "odd-flap"
-    summary: ClassVar[str] = "test only"
-    Settings: ClassVar[type[Settings]] = _OddSettings
+_OddActuator = _test_actuator("odd-flap", _OddSettings)
 
 
 def test_an_unknown_unit_names_the_plugin_and_key() -> None:
@@ -697,6 +704,16 @@ def test_a_failing_preset_is_a_plugin_error(tmp_path) -> None:
     path = _model(tmp_path, FULL_CONTROL, 'kind = "similarity"\npreset = "broken"\nlength = 0.5')
     with pytest.raises(PluginError, match="preset 'broken' of plugin 'test-plugin' failed"):
         load_case(path, registry)
+
+
+def test_set_of_a_scaling_key_is_refused(capsys) -> None:
+    """--set is the last layer; [scaling] was applied when its file was read, so a --set
+    scaling.length would leave the values scaled by the file's factor: refused."""
+    model = PAPER / "asm.toml"
+    code, _, err = _cli(["check", str(model), "--set", 'scaling.length="1:4"'], capsys)
+    assert code == 2, err
+    assert "[scaling] is applied when the file that holds it is read" in err
+    assert "Traceback" not in err
 
 
 def test_scaling_that_is_not_a_table(tmp_path, capsys) -> None:

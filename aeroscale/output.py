@@ -12,6 +12,8 @@ import math
 import os
 import shutil
 import tempfile
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -66,6 +68,61 @@ def write_outputs(
         If a recorder fails.
     """
     folder = Path(folder)
+    writers: dict[str, tuple[str, Callable[[Path], object]]] = {
+        "results": ("results.json", _json_writer(results.to_json())),
+        "case": ("case.resolved.toml", lambda path: path.write_text(render_resolved(case))),
+    }
+    for recorder in recorders:
+        writers[recorder.kind] = (
+            f"{folder.name}{recorder.suffix}",
+            _recorder_writer(recorder, results),
+        )
+    return write_folder(folder, writers)
+
+
+def _json_writer(document: Any) -> Callable[[Path], object]:
+    return lambda path: path.write_text(json.dumps(document, indent=2) + "\n")
+
+
+@contextmanager
+def recorder_call(kind: str) -> Iterator[None]:
+    """Report whatever a recorder raises as that plugin's failure (exit code 3)."""
+    try:
+        yield
+    except Exception as exc:
+        raise PluginError(
+            f"recorder '{kind}' failed: {type(exc).__name__}: {exc}"
+            " (run with --no-record to skip the recording)"
+        ) from exc
+
+
+def _recorder_writer(recorder: RecorderProvider, results: Any) -> Callable[[Path], object]:
+    def write(path: Path) -> None:
+        with recorder_call(recorder.kind):
+            recorder.record(results, path)
+
+    return write
+
+
+def write_folder(
+    folder: Path, writers: Mapping[str, tuple[str, Callable[[Path], object]]]
+) -> dict[str, Path]:
+    """Write an aeroscale output folder atomically.
+
+    Parameters
+    ----------
+    folder : Path
+        The destination (see :func:`check_output_folder`).
+    writers : mapping
+        Role → (file name, function writing that file at the path it is given). If one
+        raises, nothing of the new folder is left behind (an OS error becomes a usage error).
+
+    Returns
+    -------
+    dict
+        Role → final path of each file.
+    """
+    folder = Path(folder)
     check_output_folder(folder)
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
@@ -80,21 +137,9 @@ def write_outputs(
     written: dict[str, Path] = {}
     try:
         (staging / MARKER).write_text("written by aeroscale; safe to replace\n")
-        document = results.to_json()
-        (staging / "results.json").write_text(json.dumps(document, indent=2) + "\n")
-        written["results"] = folder / "results.json"
-        (staging / "case.resolved.toml").write_text(render_resolved(case))
-        written["case"] = folder / "case.resolved.toml"
-        for recorder in recorders:
-            name = f"{folder.name}{recorder.suffix}"
-            try:
-                recorder.record(results, staging / name)
-            except Exception as exc:  # a plugin's failure, reported as such (exit code 3)
-                raise PluginError(
-                    f"recorder '{recorder.kind}' failed: {type(exc).__name__}: {exc}"
-                    " (run with --no-record to skip the recording)"
-                ) from exc
-            written[recorder.kind] = folder / name
+        for role, (name, write) in writers.items():
+            write(staging / name)
+            written[role] = folder / name
         _replace_folder(staging, folder)
     except OSError as exc:
         shutil.rmtree(staging, ignore_errors=True)

@@ -11,6 +11,8 @@ from __future__ import annotations
 import json
 import math
 import shutil
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +30,7 @@ def write_outputs(
     """Write results.json, the resolved case and each recorder's file into ``folder``.
 
     The files are assembled in a staging folder beside the destination and moved in (see
-    :mod:`aeroscale.folder`): only files an earlier run wrote are ever replaced.
+    :func:`write_folder`): only files an earlier run wrote are ever replaced.
 
     Returns the final path of each file, by role.
 
@@ -38,6 +40,67 @@ def write_outputs(
         If the destination cannot be used or written (see :func:`check_output_folder`).
     PluginError
         If a recorder fails.
+    """
+    folder = Path(folder)
+    writers: dict[str, tuple[str, Callable[[Path], object]]] = {
+        "results": ("results.json", _json_writer(results.to_json())),
+        "case": (
+            "case.resolved.toml",
+            lambda path: path.write_text(render_resolved(case), encoding="utf-8"),
+        ),
+    }
+    for recorder in recorders:
+        writers[recorder.kind] = (
+            f"{folder.name}{recorder.suffix}",
+            _recorder_writer(recorder, results),
+        )
+    return write_folder(folder, writers)
+
+
+def _json_writer(document: Any) -> Callable[[Path], object]:
+    return lambda path: path.write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
+
+
+@contextmanager
+def recorder_call(kind: str) -> Iterator[None]:
+    """Report whatever a recorder raises as that plugin's failure (exit code 3)."""
+    try:
+        yield
+    except Exception as exc:
+        raise PluginError(
+            f"recorder '{kind}' failed: {type(exc).__name__}: {exc}"
+            " (run with --no-record to skip the recording)"
+        ) from exc
+
+
+def _recorder_writer(recorder: RecorderProvider, results: Any) -> Callable[[Path], object]:
+    def write(path: Path) -> None:
+        with recorder_call(recorder.kind):
+            recorder.record(results, path)
+
+    return write
+
+
+def write_folder(
+    folder: Path, writers: Mapping[str, tuple[str, Callable[[Path], object]]]
+) -> dict[str, Path]:
+    """Write an aeroscale output folder atomically (:mod:`aeroscale.folder`).
+
+    Parameters
+    ----------
+    folder : Path
+        The destination (see :func:`aeroscale.folder.check_output_folder`); the caller holds
+        its :func:`aeroscale.folder.output_lock`.
+    writers : mapping
+        Role → (file name, function writing that file at the path it is given). If one
+        raises, nothing of the new files is left behind (an OS error becomes a usage error).
+        The files are moved in one by one and listed in the folder's manifest; a file of the
+        folder that no earlier run wrote is never touched.
+
+    Returns
+    -------
+    dict
+        Role → final path of each file (as the caller named the folder).
     """
     shown = Path(folder)  # the paths reported are the ones the user gave
     check_output_folder(shown)
@@ -49,24 +112,10 @@ def write_outputs(
         raise UsageError(f"{shown}: cannot create the output folder: {exc.strerror}") from exc
     written: dict[str, Path] = {}
     try:
-        document = results.to_json()
-        (staging / "results.json").write_text(
-            json.dumps(document, indent=2) + "\n", encoding="utf-8"
-        )
-        written["results"] = shown / "results.json"
-        (staging / "case.resolved.toml").write_text(render_resolved(case), encoding="utf-8")
-        written["case"] = shown / "case.resolved.toml"
-        for recorder in recorders:
-            name = f"{shown.name}{recorder.suffix}"
-            try:
-                recorder.record(results, staging / name)
-            except Exception as exc:  # a plugin's failure, reported as such (exit code 3)
-                raise PluginError(
-                    f"recorder '{recorder.kind}' failed: {type(exc).__name__}: {exc}"
-                    " (run with --no-record to skip the recording)"
-                ) from exc
-            written[recorder.kind] = shown / name
-        names = sorted(p.name for p in staging.iterdir())  # a recorder may add files
+        for role, (name, write) in writers.items():
+            write(staging / name)
+            written[role] = shown / name
+        names = sorted(p.name for p in staging.iterdir())  # a writer may add files
         install(staging, folder, names)
     except OSError as exc:
         shutil.rmtree(staging, ignore_errors=True)

@@ -181,6 +181,8 @@ def _type_name(annotation: Any) -> str:
         return " or ".join(names) + (" (optional)" if optional else "")
     if origin is list:
         return f"list of {_type_name(args[0])}" if args else "list"
+    if origin is dict:
+        return f"table of {_type_name(args[1])}" if args else "table"
     if origin is typing.Annotated:
         return _type_name(args[0])
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
@@ -219,6 +221,11 @@ def _widen_quantities(node: Any) -> None:
             node["anyOf"] = [{"type": "number", **bounds}, {"type": "string"}]
         elif "unit" in node and node.get("type") == "array":
             node["items"] = {"anyOf": [{"type": "number"}, {"type": "string"}]}
+        elif "unit" in node and isinstance(node.get("anyOf"), list):
+            # an optional quantity (number | None): its number may be a string with units too
+            alternatives = node["anyOf"]
+            if any(a.get("type") in ("number", "integer") for a in alternatives):
+                node["anyOf"] = [*alternatives, {"type": "string"}]
         for value in node.values():
             _widen_quantities(value)
     elif isinstance(node, list):

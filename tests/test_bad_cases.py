@@ -1,10 +1,12 @@
 """Bad input: every broken case file is reported compiler-style, exit 2, nothing run.
 
-Each file in ``tests/bad_cases/`` is the good case ``cases/presente2001/incompressible.toml``
-with ONE deliberate mistake — or, for mistakes in simulations and for the failures the fuzz
-test (``tests/test_fuzz.py``) found and shrank, ``full_scale_control.toml`` with one. The
-table below holds the exact first line ``aeroscale`` prints for it on stderr, after ``FILE:``
-(the path exactly as given on the command line).
+Each file in ``tests/bad_cases/`` is the good case
+``tests/fixtures/presente2001_full/incompressible.toml`` (the full copy of
+``cases/presente2001/incompressible.toml``) with ONE deliberate mistake — or, for mistakes in
+simulations and for the failures the fuzz test (``tests/test_fuzz.py``) found and shrank,
+``full_scale_control.toml`` with one. The table below holds the exact first line
+``aeroscale`` prints for it on stderr, after ``FILE:`` (the path exactly as given on the
+command line).
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from tests.conftest import ROOT
 
 BAD = ROOT / "tests" / "bad_cases"
 GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
+#: The same case as one full file (before the cases were rewritten with extends).
+GOOD_FULL = ROOT / "tests" / "fixtures" / "presente2001_full" / "incompressible.toml"
 
 # Which plugins failed to import changes while plugins are being written; the unknown-kind hint
 # names them, so that part of the line is not compared.
@@ -83,7 +87,7 @@ EXPECTED_FIRST_LINE = {
         "29: [flow] give either atmosphere or density/speed_of_sound, not both (remove "
         "atmosphere to use your own values)"
     ),
-    "atmosphere_unknown.toml": "30: [flow] atmosphere: expected 'sea-level', got \"mars\"",
+    "atmosphere_unknown.toml": "30: [flow] atmosphere: expected 'sea-level' or 'isa', got \"mars\"",
     "case_array_of_tables.toml": (
         "5: case: expected a table, got an array of tables (write [case], not [[case]])"
     ),
@@ -157,7 +161,8 @@ EXPECTED_FIRST_LINE = {
         "33: [aerodynamics] kind: missing required key (add kind = one of: dlm, theodorsen)"
     ),
     "missing_mass_ratio.toml": (
-        "9: [section] mass_ratio: missing required key (add mass_ratio: μ = m/(π ρ b²).)"
+        "9: [section] give exactly one of mass_ratio and mass_per_span, got neither "
+        '(e.g. mass_ratio = 25.6, or mass_per_span = "120 kg/m")'
     ),
     "missing_pitch.toml": "9: [section] pitch: missing table (add a [section.pitch] table)",
     "missing_pitch_frequency.toml": (
@@ -246,11 +251,12 @@ EXPECTED_FIRST_LINE = {
         "34: [aerodynamics] kind: unknown kind \"theodorson\" (did you mean 'theodorsen'?)"
     ),
     "unknown_table.toml": (
-        "45: flutter: unknown table (known: schema, case, section, flow, stability, "
-        "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)"
+        "45: flutter: unknown table (known: schema, extends, case, section, flow, stability, "
+        "study, aerodynamics, approximation, actuator, controller, observer, scaling, simulation)"
     ),
     "unknown_top_level_key.toml": (
-        "4: version: unknown key (known: schema, case, section, flow, stability, "
+        "4: version: unknown key (known: schema, extends, case, section, flow, stability, "
+        "study, "
         "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)"
     ),
 }
@@ -323,7 +329,7 @@ def _replace_line(text: str, old: str, new: str) -> str:
 def test_every_problem_is_reported_in_file_order_before_anything_runs(
     capsys, monkeypatch, tmp_path
 ):
-    text = GOOD.read_text()
+    text = GOOD_FULL.read_text()
     for old, new in [
         ("schema = 1", "schema = 3"),
         ('semichord = "35 in"', 'semichrd = "35 in"'),
@@ -362,8 +368,9 @@ def test_every_problem_is_reported_in_file_order_before_anything_runs(
         "(did you mean 'theodorsen'?)",
         "several.toml:38: [approximation] lags: lags must be distinct, got 0.15 twice",
         "several.toml:43: [stability] method: expected 'p' or 'pk', got \"q\"",
-        "several.toml:45: flutter: unknown table (known: schema, case, section, flow, stability, "
-        "aerodynamics, approximation, actuator, controller, observer, scaling, simulation)",
+        "several.toml:45: flutter: unknown table (known: schema, extends, case, section, flow, "
+        "stability, study, aerodynamics, approximation, actuator, controller, observer, scaling, "
+        "simulation)",
         "aeroscale: 9 problems in the case; nothing was run",
     ]
     assert out == ""

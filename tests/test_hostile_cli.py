@@ -14,8 +14,8 @@ import pytest
 
 from tests.conftest import ROOT, run_cli
 
-GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
-CONTROL = ROOT / "cases" / "presente2001" / "full_scale_control.toml"
+GOOD = ROOT / "tests" / "fixtures" / "presente2001_full" / "incompressible.toml"
+CONTROL = ROOT / "tests" / "fixtures" / "presente2001_full" / "full_scale_control.toml"
 PITCH_RATE = 'disturbance = { kind = "pitch-rate", value = "10 deg/s" }'
 
 
@@ -179,13 +179,13 @@ def test_dash_h_is_help(capsys):
     assert code == 0 and "Commands:" in out
     code, out, _ = _cli(["run", "-h"], capsys)
     assert code == 0
-    assert out.splitlines()[0] == "Usage: aeroscale run [OPTIONS] CASE"
+    assert out.splitlines()[0] == "Usage: aeroscale run [OPTIONS] CASE..."
 
 
 def test_usage_names_the_argument_plainly(capsys):
     code, _, err = _cli(["check"], capsys)
     assert code == 4
-    assert err.splitlines()[0] == "Usage: aeroscale check [OPTIONS] CASE"
+    assert err.splitlines()[0] == "Usage: aeroscale check [OPTIONS] CASE..."
     assert "{" not in err
 
 

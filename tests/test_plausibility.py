@@ -16,8 +16,8 @@ from aeroscale.case.plausibility import RULES
 from aeroscale.output import _cell
 from tests.conftest import ROOT, run_cli
 
-GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
-CONTROL = ROOT / "cases" / "presente2001" / "full_scale_control.toml"
+GOOD = ROOT / "tests" / "fixtures" / "presente2001_full" / "incompressible.toml"
+CONTROL = ROOT / "tests" / "fixtures" / "presente2001_full" / "full_scale_control.toml"
 
 
 _cli = run_cli

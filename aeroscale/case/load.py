@@ -6,18 +6,19 @@ one :class:`~aeroscale.errors.CaseError`.
 
 from __future__ import annotations
 
-import re
-import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, cast
 
 from aeroscale.case import plausibility
-from aeroscale.case.locate import LineLocator
+from aeroscale.case.compose import Composition, Modifier, Transform, compose, compose_text
 from aeroscale.case.model import Case, ResolvedProvider
 from aeroscale.case.problems import ProblemCollector, show
 from aeroscale.case.schema import (
     ARRAY_TABLES,
+    ATMOSPHERES,
     CORE_TABLES,
+    ON_REQUEST_TABLES,
     PROVIDER_TABLES,
     SCHEMA_VERSION,
     TOP_LEVEL_KEYS,
@@ -25,18 +26,22 @@ from aeroscale.case.schema import (
     FlowSettings,
     SectionSettings,
     StabilitySettings,
+    schema_problem,
 )
-from aeroscale.errors import CaseError, PluginError, Problem, did_you_mean
+from aeroscale.errors import CaseError, PluginError, did_you_mean
 from aeroscale.model.section import FlapProperties, Scales, TypicalSection
 from aeroscale.providers import CaseContext, Provider
 from aeroscale.registry import Registry
 from aeroscale.settings import Settings
 
-_TOML_POSITION = re.compile(r"\(at line (\d+), column (\d+)\)")
 
-
-def load_case(path: str | Path, registry: Registry | None = None) -> Case:
-    """Read and validate a case file.
+def load_case(
+    path: str | Path,
+    registry: Registry | None = None,
+    *,
+    modifiers: Sequence[Modifier] = (),
+) -> Case:
+    """Read and validate a case file, with the chain of files it ``extends``.
 
     Parameters
     ----------
@@ -44,6 +49,9 @@ def load_case(path: str | Path, registry: Registry | None = None) -> Case:
         The case file.
     registry : Registry, optional
         Provider registry; the process-wide default when omitted.
+    modifiers : sequence of Modifier
+        Applied after the whole ``extends`` chain (the most derived layer), in order; a
+        problem they cause names the option (see :func:`aeroscale.case.compose.parse_modifier`).
 
     Returns
     -------
@@ -52,109 +60,72 @@ def load_case(path: str | Path, registry: Registry | None = None) -> Case:
     Raises
     ------
     CaseError
-        With every problem found, each located by file and line.
+        With every problem found, each located where its value was written.
     PluginError
         If a requested kind is claimed by two plugins.
     """
-    path = Path(path)
-    label = str(path)
-    try:
-        text = _read_case_bytes(path).decode("utf-8-sig")  # a byte-order mark is not TOML
-    except FileNotFoundError:
-        raise CaseError([Problem("no such file", file=label, hint="check the path")]) from None
-    except UnicodeDecodeError as exc:
-        raise CaseError([Problem(f"not UTF-8 text ({exc.reason})", file=label, line=1)]) from None
-    except OSError as exc:
-        raise CaseError(
-            [Problem(f"cannot read: {exc.strerror}", file=label, hint="check the path")]
-        ) from None
-    return load_case_text(text, label, path, registry)
-
-
-#: A case file is a page of TOML; anything this large is not one (and /dev/zero never ends).
-MAX_CASE_BYTES = 4 * 2**20
-
-
-def _read_case_bytes(path: Path) -> bytes:
-    """The file's bytes; a folder, a device or a pipe is refused before it is read."""
-    import stat
-
-    mode = path.stat().st_mode  # FileNotFoundError, PermissionError: reported by the caller
-    if not stat.S_ISREG(mode):
-        what = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
-        raise OSError(0, f"{what}, not a case file")
-    with path.open("rb") as stream:
-        data = stream.read(MAX_CASE_BYTES + 1)
-    if len(data) > MAX_CASE_BYTES:
-        raise OSError(0, f"larger than {MAX_CASE_BYTES // 2**20} MiB, so not a case file")
-    return data
+    registry = _registry(registry)
+    composition = compose(path, modifiers, case_transforms(registry))
+    return validate_composition(composition, registry, Path(path))
 
 
 def load_case_text(
-    text: str, label: str = "<case>", path: Path | None = None, registry: Registry | None = None
+    text: str,
+    label: str = "<case>",
+    path: Path | None = None,
+    registry: Registry | None = None,
+    *,
+    modifiers: Sequence[Modifier] = (),
 ) -> Case:
-    """Validate case-file source text (see :func:`load_case`)."""
-    try:
-        document = tomllib.loads(text)
-    except RecursionError:  # tomllib (and pydantic) recurse once per level of nesting
-        raise _too_deep(text, label) from None
-    except tomllib.TOMLDecodeError as exc:
-        message = str(exc)
-        match = _TOML_POSITION.search(message)
-        line = int(match.group(1)) if match else None
-        message = _TOML_POSITION.sub("", message).strip()
-        raise CaseError(
-            [
-                Problem(
-                    f"TOML syntax error: {message}",
-                    file=label,
-                    line=line,
-                    hint="see https://toml.io for the syntax",
-                )
-            ]
-        ) from None
+    """Validate case-file source text (see :func:`load_case`); ``extends`` is relative to
+    ``path``'s folder (the working folder without one)."""
+    registry = _registry(registry)
+    composition = compose_text(text, label, path, modifiers, case_transforms(registry))
+    return validate_composition(composition, registry, path)
+
+
+def _registry(registry: Registry | None) -> Registry:
     if registry is None:
         from aeroscale.plugins import default_registry
 
         registry = default_registry()
-    collector = ProblemCollector(label, LineLocator(text), document)
-    try:
-        return _resolve(document, collector, registry, path)
-    except RecursionError:
-        raise _too_deep(text, label) from None
+    return registry
 
 
-#: Deepest nesting of arrays and inline tables a case file may have (cases need 2 or 3).
-MAX_NESTING = 50
+def case_transforms(registry: Registry | None = None) -> tuple[Transform, ...]:
+    """The loader's steps run before each derived file's tables merge (the ``transforms`` of
+    :func:`aeroscale.case.compose.compose`): ``[scaling]``, whose scaled values come before
+    the file's own (:mod:`aeroscale.scaling.transform`)."""
+    from aeroscale.scaling.transform import scaling_transform
+
+    return (scaling_transform(_registry(registry)),)
 
 
-def _too_deep(text: str, label: str) -> CaseError:
-    """The nesting is reported at the first line where it passes ``MAX_NESTING``."""
-    depth, where = 0, 1
-    for number, line in enumerate(text.splitlines(), start=1):
-        for char in line:
-            depth += (char in "[{") - (char in "]}")
-            if depth > MAX_NESTING:
-                return _nesting_problem(label, number)
-    return _nesting_problem(label, where)
+def validate_composition(
+    composition: Composition, registry: Registry | None = None, path: Path | None = None
+) -> Case:
+    """Validate a composed document (:mod:`aeroscale.case.compose`) into a :class:`Case`.
 
+    For many variants of one case, read its chain once and compose each variant, with the
+    loader's steps (a ``[scaling]`` model needs them)::
 
-def _nesting_problem(label: str, where: int) -> CaseError:
-    return CaseError(
-        [
-            Problem(
-                f"arrays or inline tables nested more than {MAX_NESTING} levels deep",
-                file=label,
-                line=where,
-                hint="a case file needs two or three levels",
-            )
-        ]
-    )
+        layers = read_chain(parse_layer(read_text(path, label), label, path))
+        composition = compose_layers(layers, modifiers, case_transforms(registry))
+        case = validate_composition(composition, registry, path)
+    """
+    from aeroscale.scaling.transform import unapplied_scaling
+
+    registry = _registry(registry)
+    collector = ProblemCollector.for_composition(composition)
+    for key, message, hint in unapplied_scaling(composition):
+        collector.add(message, ("scaling",), key, hint)
+    return _resolve(composition, collector, registry, path)
 
 
 def _resolve(
-    document: dict[str, Any], c: ProblemCollector, registry: Registry, path: Path | None
+    composition: Composition, c: ProblemCollector, registry: Registry, path: Path | None
 ) -> Case:
+    document = composition.document
     known = (*TOP_LEVEL_KEYS, *CORE_TABLES, *PROVIDER_TABLES, *ARRAY_TABLES)
     for key in document:
         if key not in known:
@@ -165,16 +136,9 @@ def _resolve(
                 (key,),
                 did_you_mean(key, known) or "known: " + ", ".join(known),
             )
-    schema = document.get("schema")
-    if schema is None:
-        c.add("missing required key", (), ("schema",), f"add schema = {SCHEMA_VERSION} at the top")
-    elif schema != SCHEMA_VERSION or isinstance(schema, bool):
-        c.add(
-            f"unsupported schema version {show(schema)}",
-            (),
-            ("schema",),
-            f"this aeroscale reads schema = {SCHEMA_VERSION}",
-        )
+    schema = schema_problem(document.get("schema"))
+    if schema is not None:
+        c.add(schema[0], (), ("schema",), schema[1])
 
     core: dict[str, Settings | None] = {}
     for name, (model, required) in CORE_TABLES.items():
@@ -183,7 +147,7 @@ def _resolve(
                 c.add("missing table", (name,), (), f"add a [{name}] table")
                 core[name] = None
             else:
-                core[name] = model()
+                core[name] = None if name in ON_REQUEST_TABLES else model()
             continue
         core[name] = c.validate(model, document[name], (name,))
 
@@ -200,7 +164,10 @@ def _resolve(
     section: TypicalSection | None = None
     scales: Scales | None = None
     if section_settings is not None:
-        section = _typical_section(section_settings)
+        # an invalid [flow] is reported on its own; the section is still checked, at sea level
+        density, sound = flow.resolved() if flow is not None else ATMOSPHERES["sea-level"]
+        mass_ratio = section_settings.mass_ratio_at(density)
+        section = _typical_section(section_settings, mass_ratio)
         conflict = section.mass_matrix_conflict()
         if conflict:
             conflict_key = ("radius_of_gyration_sq",)
@@ -216,13 +183,12 @@ def _resolve(
                 "check the static moments and radii of gyration",
             )
         if flow is not None:
-            density, sound = flow.resolved()
             scales = Scales(
                 semichord=section_settings.semichord,
                 pitch_frequency=section_settings.pitch.frequency,
                 density=density,
                 speed_of_sound=sound,
-                mass_ratio=section_settings.mass_ratio,
+                mass_ratio=mass_ratio,
             )
     if section is not None and flow is not None and not c.problems:
         context = CaseContext(
@@ -276,6 +242,8 @@ def _resolve(
         simulations=tuple(simulations),
         settings=_resolved_settings(core, providers, simulations, flow),
         notes=notes,
+        origins=composition.origins,
+        chain=composition.chain,
     )
 
 
@@ -308,7 +276,7 @@ def _a(word: str) -> str:
     return "an" if word[0] in "aeiou" else "a"
 
 
-def _typical_section(s: SectionSettings) -> TypicalSection:
+def _typical_section(s: SectionSettings, mass_ratio: float) -> TypicalSection:
     flap = None
     if s.flap is not None:
         flap = FlapProperties(
@@ -318,7 +286,7 @@ def _typical_section(s: SectionSettings) -> TypicalSection:
             frequency_ratio=s.flap.frequency_ratio,
         )
     return TypicalSection(
-        mass_ratio=s.mass_ratio,
+        mass_ratio=mass_ratio,
         elastic_axis=s.elastic_axis,
         static_moment=s.pitch.static_moment,
         radius_of_gyration_sq=s.pitch.radius_of_gyration_sq,
@@ -453,6 +421,7 @@ def _resolved_settings(
     # The atmosphere is replaced by the values it stands for: a case may not give both, and
     # the resolved case must load again as it is.
     out["flow"].pop("atmosphere", None)
+    out["flow"].pop("altitude", None)
     out["flow"].update({"density": density, "speed_of_sound": sound})
     for name, resolved in providers.items():
         out[name] = {

@@ -14,8 +14,15 @@ class _Command(TyperCommand):
     lines do, instead of typer's ``{CASE}``."""
 
     def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:  # type: ignore[override]
-        pieces = super().collect_usage_pieces(ctx)
-        return [p[1:-1] if p.startswith("{") and p.endswith("}") else p for p in pieces]
+        return [_plain(piece) for piece in super().collect_usage_pieces(ctx)]
+
+
+def _plain(piece: str) -> str:
+    """``{CASE}`` → ``CASE`` and ``{CASE}...`` → ``CASE...`` (several cases)."""
+    stem, dots = (piece[:-3], "...") if piece.endswith("...") else (piece, "")
+    if stem.startswith("{") and stem.endswith("}"):
+        return stem[1:-1] + dots
+    return piece
 
 
 class _App(typer.Typer):
@@ -58,17 +65,46 @@ def _main(
 CaseArgument = Annotated[
     Path, typer.Argument(help="The case file (TOML).", show_default=False, metavar="CASE")
 ]
+CasesArgument = Annotated[
+    list[Path],
+    typer.Argument(
+        help="Case files (TOML); shell globs such as 'cases/*.toml' are expanded.",
+        show_default=False,
+        metavar="CASE",
+    ),
+]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        metavar="KEY=VALUE",
+        help="Modify every case after its extends chain; VALUE is TOML "
+        """(--set section.mass_ratio=20 --set 'section.semichord="0.5 m"'). Repeatable.""",
+        show_default=False,
+    ),
+]
 
 
 @app.command()
 def run(
-    case: CaseArgument,
+    cases: CasesArgument,
     output: Annotated[
         Path | None,
-        typer.Option("--output", "-o", help="Output folder (default: runs/<case file stem>)."),
+        typer.Option(
+            "--output",
+            "-o",
+            help="Output folder (default: runs/<case file stem>); with several cases, the "
+            "parent folder of one <case file stem> folder each.",
+        ),
     ] = None,
+    settings: SetOption = None,
     json_only: Annotated[
-        bool, typer.Option("--json", help="Print the results document on stdout, nothing else.")
+        bool,
+        typer.Option(
+            "--json",
+            help="Print the results document on stdout, nothing else (several cases: a JSON "
+            "array, one entry per case).",
+        ),
     ] = False,
     record: Annotated[
         bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
@@ -77,18 +113,132 @@ def run(
         bool, typer.Option("--figures", help="Also write static PNG figures (matplotlib).")
     ] = False,
 ) -> None:
-    """Run a case: stability, control and simulations; write results.json and a recording."""
+    """Run cases: stability, control and simulations; write results.json and a recording.
+
+    Each case runs even if another fails; the exit code is the worst of them.
+    """
     from aeroscale.cli.run import run_command
 
-    run_command(case, output, json_only, record, figures)
+    raise typer.Exit(run_command(cases, output, json_only, record, figures, settings))
 
 
 @app.command()
-def check(case: CaseArgument) -> None:
-    """Validate a case and print it resolved (units normalised, defaults filled, providers)."""
+def check(
+    cases: CasesArgument,
+    settings: SetOption = None,
+    origins: Annotated[
+        bool,
+        typer.Option(
+            "--origins", help="Print each value with the file:line (or --set) that set it."
+        ),
+    ] = False,
+) -> None:
+    """Validate cases and print each resolved (units normalised, defaults filled, providers)."""
     from aeroscale.cli.check import check_command
 
-    check_command(case)
+    raise typer.Exit(check_command(cases, settings, origins))
+
+
+@app.command()
+def scale(
+    full: Annotated[
+        Path,
+        typer.Argument(help="The full-scale case file (TOML).", show_default=False, metavar="FULL"),
+    ],
+    output: Annotated[
+        Path, typer.Option("--output", "-o", help="The model's case file to write (.toml).")
+    ],
+    length: Annotated[
+        str | None, typer.Option("--length", help='Length factor model:full, e.g. "1:6".')
+    ] = None,
+    preset: Annotated[
+        str | None,
+        typer.Option("--preset", help="mach, geometric, froude, heavy-gas (or a plugin's)."),
+    ] = None,
+    velocity: Annotated[
+        str | None, typer.Option("--velocity", help="Velocity factor (no preset, or free).")
+    ] = None,
+    density: Annotated[
+        str | None, typer.Option("--density", help="Density factor (no preset, or free).")
+    ] = None,
+    gas: Annotated[
+        str | None, typer.Option("--gas", help="Test gas of --preset heavy-gas (r134a).")
+    ] = None,
+    damping: Annotated[
+        str,
+        typer.Option("--damping", help="kept (ζ is a Π group) or eq26 (the paper's Eq. 26)."),
+    ] = "kept",
+    name: Annotated[str | None, typer.Option("--name", help="[case] name of the model.")] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace MODEL.toml if it exists.")
+    ] = False,
+) -> None:
+    """Write the case file of a scaled model: it extends FULL and has a [scaling] table."""
+    from aeroscale.cli.scale import scale_command
+
+    scale_command(full, output, length, preset, velocity, density, gas, damping, name, force)
+
+
+@app.command()
+def sweep(
+    case: CaseArgument,
+    output: Annotated[
+        Path,
+        typer.Option(
+            "--output", "-o", help="Study folder: study.csv, study.parquet, plots, cache."
+        ),
+    ],
+    vary: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--vary",
+            metavar="KEY=SPEC",
+            help="KEY=SPEC, SPEC start:stop:count, log:start:stop:count or a,b,c (repeat for "
+            "a grid; adds to the case's [study], replacing a key given in both).",
+        ),
+    ] = None,
+    sample: Annotated[
+        str | None,
+        typer.Option(
+            "--sample",
+            metavar="lhs:N|sobol:N",
+            help="lhs:N or sobol:N points inside the bounds, not a grid.",
+        ),
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option("--seed", metavar="S", help="Seed of --sample.")
+    ] = None,
+    jobs: Annotated[
+        int | None,
+        typer.Option("--jobs", "-j", metavar="N", help="Worker processes (default: cores)."),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler", metavar="tcp://HOST:PORT", help="Run on a Dask cluster: tcp://HOST:PORT."
+        ),
+    ] = None,
+    yes: Annotated[
+        bool, typer.Option("--yes", help="Run a study above the variant limit (100 000).")
+    ] = False,
+    json_only: Annotated[
+        bool, typer.Option("--json", help="Print the table as JSON records on stdout, no progress.")
+    ] = False,
+    record: Annotated[
+        bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
+    ] = True,
+    figures: Annotated[
+        bool, typer.Option("--figures", help="Also write the plots as PNG (matplotlib).")
+    ] = False,
+) -> None:
+    """Run a parameter study of a case; write the table of its variants (docs/studies.md)."""
+    from aeroscale.cli.sweep import sweep_command
+
+    raise typer.Exit(
+        sweep_command(
+            case, vary or [], output, sample, seed, jobs, scheduler, yes, json_only, record, figures
+        )
+    )
 
 
 @app.command()
@@ -117,3 +267,74 @@ def view(
     from aeroscale.cli.view import view_command
 
     view_command(recording)
+
+
+@app.command()
+def similarity(
+    full: Annotated[
+        Path, typer.Argument(help="The full-scale case file.", show_default=False, metavar="FULL")
+    ],
+    model: Annotated[
+        Path | None,
+        typer.Argument(
+            help="The model case file (leave out with --series).",
+            show_default=False,
+            metavar="MODEL",
+        ),
+    ] = None,
+    json_only: Annotated[
+        bool, typer.Option("--json", help="Print the similarity document on stdout, nothing else.")
+    ] = False,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "--output", "-o", help="Output folder (default: runs/similarity-<full>-<model>)."
+        ),
+    ] = None,
+    rtol: Annotated[
+        float | None,
+        typer.Option(
+            "--rtol", help="Relative tolerance of 'held' (default 1e-6).", show_default=False
+        ),
+    ] = None,
+    attribution: Annotated[
+        bool,
+        typer.Option(
+            "--attribution/--no-attribution",
+            help="Rerun the model with each broken group restored (shares, sensitivities).",
+        ),
+    ] = True,
+    record: Annotated[
+        bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
+    ] = True,
+    series: Annotated[
+        bool, typer.Option("--series", help="Scale FULL by each --length and fit log-log slopes.")
+    ] = False,
+    length: Annotated[
+        str | None,
+        typer.Option(
+            "--length", help="Series length scales, e.g. 1,1:2,1:4,1:6,1:10.", show_default=False
+        ),
+    ] = None,
+    preset: Annotated[
+        str | None,
+        typer.Option(
+            "--preset", help="Scaling preset of the series (default mach).", show_default=False
+        ),
+    ] = None,
+) -> None:
+    """Run a full-scale case and its model (or a scaled series); compare output by output."""
+    from aeroscale.cli.similarity import similarity_command
+
+    similarity_command(
+        full,
+        model,
+        json_only=json_only,
+        output=output,
+        rtol=rtol,
+        attribution=attribution,
+        record=record,
+        series=series,
+        length=length,
+        preset=preset,
+    )

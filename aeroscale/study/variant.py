@@ -1,0 +1,57 @@
+"""Load one variant of a study: the base case with some dotted keys modified.
+
+This is the only place a study turns (case file, {dotted key: value}) into a :class:`Case`.
+The variant is exactly what ``aeroscale run CASE --set KEY=VALUE ...`` would load: the base's
+``extends`` chain with the values applied as modifiers (:mod:`aeroscale.case.compose`), so a
+problem with a varied value names the ``--vary`` option (or the ``[study]`` line) that made it.
+
+The chain is read and parsed once, when the loader is made; each variant only merges its
+modifiers over it and validates the result. Measured (docs/performance.md): 0.45 ms a variant
+this way against 1.0 ms through ``load_case`` (which reads and parses the files again).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from aeroscale.case.compose import Modifier, compose_layers, parse_layer, read_chain, read_text
+from aeroscale.case.load import load_case, validate_composition
+from aeroscale.case.model import Case
+from aeroscale.registry import Registry
+
+
+class VariantLoader:
+    """Loads variants of one base case file, reading and parsing its chain once.
+
+    Parameters
+    ----------
+    path : Path
+        The base case file.
+    registry : Registry
+
+    Raises
+    ------
+    CaseError
+        If the base case itself is not valid.
+    """
+
+    def __init__(self, path: Path, registry: Registry):
+        self.path = Path(path)
+        self.registry = registry
+        self.base: Case = load_case(self.path, registry)
+        label = str(self.path)
+        self._layers = read_chain(parse_layer(read_text(self.path, label), label, self.path))
+
+    def load(self, values: Mapping[str, float | int], origins: Mapping[str, str]) -> Case:
+        """The base case with each dotted key of ``values`` set (raises ``CaseError``).
+
+        ``origins`` names, per key, how a problem with its value is reported (e.g.
+        ``--vary section.mass_ratio=-5,20``).
+        """
+        modifiers = [
+            Modifier(key, value, f"{origins[key]} (value {value:g})")
+            for key, value in values.items()
+        ]
+        composition = compose_layers(self._layers, modifiers)
+        return validate_composition(composition, self.registry, self.path)

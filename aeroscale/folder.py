@@ -237,7 +237,7 @@ def install(staging: Path, folder: Path, names: list[str]) -> None:
     run did not write are removed; every other file is left alone. The manifest is written
     last, so a folder whose manifest lists a file holds that file complete.
     """
-    _write_manifest(staging, names)
+    write_manifest(staging, names)
     if not folder.exists() or not _listing(folder):
         with contextlib.suppress(FileNotFoundError):
             folder.rmdir()
@@ -262,7 +262,7 @@ def install(staging: Path, folder: Path, names: list[str]) -> None:
     shutil.rmtree(staging, ignore_errors=True)
 
 
-def _write_manifest(staging: Path, names: list[str]) -> None:
+def write_manifest(staging: Path, names: list[str]) -> None:
     document = {
         "format": MANIFEST_FORMAT,
         "written_by": f"aeroscale (pid {os.getpid()} on {socket.gethostname()})",

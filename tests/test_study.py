@@ -580,8 +580,34 @@ def test_a_foreign_folder_is_never_written_into(tmp_path, capsys):
     folder.mkdir()
     (folder / "notes.txt").write_text("keep me")
     code, _, err = _cli(_sweep(folder, "--vary", "section.mass_ratio=10,20"), capsys)
-    assert code == 4 and "not an aeroscale study folder" in err
+    assert code == 4 and "not an aeroscale output folder" in err
     assert [p.name for p in folder.iterdir()] == ["notes.txt"]
+
+
+def test_a_study_folder_keeps_a_users_file_and_lists_what_it_wrote(tmp_path, capsys):
+    from aeroscale.folder import read_manifest
+
+    folder = tmp_path / "study"
+    args = _sweep(folder, "--vary", "section.mass_ratio=10,20")
+    assert _cli(args, capsys)[0] == 0
+    (folder / "notes.txt").write_text("keep me")
+    code, out, err = _cli(args, capsys)
+    assert code == 0, err
+    assert "0 computed, 2 from the cache" in out
+    assert (folder / "notes.txt").read_text() == "keep me"
+    assert read_manifest(folder) == ["study.csv", "study.parquet"]
+    assert not list(tmp_path.glob(".study.*"))  # no staging folder or lock left beside it
+
+
+def test_a_second_sweep_into_a_locked_folder_fails_at_once(tmp_path, capsys):
+    from aeroscale.folder import output_lock
+
+    folder = tmp_path / "study"
+    with output_lock(folder):  # as another sweep (or run) holding the folder would
+        code, out, err = _cli(_sweep(folder, "--vary", "section.mass_ratio=10,20"), capsys)
+    assert code == 4 and out == ""
+    assert "another aeroscale run is writing to it (pid" in err
+    assert not folder.exists()
 
 
 def test_an_invalid_base_case_exits_2(tmp_path, capsys):

@@ -141,8 +141,6 @@ def _main(argv: Sequence[str] | None) -> int:
     try:
         result = command.main(args=args, prog_name="aeroscale", standalone_mode=False)
         code = result if isinstance(result, int) else EXIT_OK
-        if code == EXIT_INTERRUPTED:  # typer turns Ctrl-C into this code without a word
-            print("aeroscale: interrupted", file=sys.stderr)
     except ClickUsageError as exc:
         exc.show()
         code = EXIT_USAGE
@@ -151,8 +149,7 @@ def _main(argv: Sequence[str] | None) -> int:
         code = EXIT_USAGE
     except Exit as exc:
         code = int(getattr(exc, "exit_code", EXIT_OK) or 0)
-
-    except (Abort, KeyboardInterrupt):
+    except (Abort, KeyboardInterrupt):  # outside a command (see app._Command.invoke)
         print("aeroscale: interrupted", file=sys.stderr)
         code = EXIT_INTERRUPTED
     except Terminated as exc:

@@ -11,7 +11,20 @@ from typer.core import TyperCommand
 
 class _Command(TyperCommand):
     """A command whose usage line names a required argument plainly (``CASE``), as Unix usage
-    lines do, instead of typer's ``{CASE}``."""
+    lines do, instead of typer's ``{CASE}``, and whose Ctrl-C is reported by ``main``."""
+
+    def invoke(self, ctx: typer.Context) -> Any:  # type: ignore[override]
+        # A KeyboardInterrupt (Ctrl-C where main's handler is not installed, or one raised by
+        # code) takes the path of main's SIGINT handler, which prints the one message; typer
+        # would turn it into a silent exit status 130.
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt:
+            import signal
+
+            from aeroscale.cli import Terminated
+
+            raise Terminated(signal.SIGINT) from None
 
     def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:  # type: ignore[override]
         return [_plain(piece) for piece in super().collect_usage_pieces(ctx)]

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from aeroscale.cli.progress import study_progress
 from aeroscale.errors import UsageError
 
 
@@ -25,6 +26,7 @@ def sweep_command(
     record: bool,
     figures: bool,
 ) -> int:
+    from aeroscale.folder import output_lock
     from aeroscale.plugins import default_registry
     from aeroscale.study.cache import ResultCache
     from aeroscale.study.executors import executor
@@ -33,8 +35,7 @@ def sweep_command(
         check_study_folder,
         open_study_folder,
         study_data,
-        write_plots,
-        write_tables,
+        write_study,
     )
     from aeroscale.study.plan import merge_entries, option_entry, plan_study, table_entries
     from aeroscale.study.runner import StudyRun
@@ -57,28 +58,28 @@ def sweep_command(
     )
     check_study_folder(output)
     recorders = _recorders(registry, record, figures)
-    runner = executor(jobs, scheduler)  # connects to a scheduler before anything is written
-    open_study_folder(output)
-    run = StudyRun(plan, loader, ResultCache(output / CACHE))
-    progress = _Progress(len(plan.points), enabled=not json_only)
-    started = time.perf_counter()
-    try:
-        table = run.run(runner, progress.update)
-    except BaseException:  # Ctrl-C (KeyboardInterrupt, or a signal's own exception), a lost
-        # cluster, a plugin failure: keep every finished row, then let main report it
-        progress.stop()
-        table = run.table()
-        written = write_tables(table, output)
-        print(
-            f"aeroscale: {len(table.rows)} of {table.total} variants finished; they are in "
-            f"{written['csv']} (run the sweep again to compute the rest)",
-            file=sys.stderr,
-        )
-        raise
-    progress.stop()
-    seconds = time.perf_counter() - started
-    written = write_tables(table, output)
-    written.update(write_plots(study_data(loader.base.name, plan, table), output, recorders))
+    with output_lock(output):  # refused before anything runs, and held until written
+        runner = executor(jobs, scheduler)  # connects to a scheduler before anything is written
+        open_study_folder(output)
+        run = StudyRun(plan, loader, ResultCache(output / CACHE))
+        started = time.perf_counter()
+        with study_progress(len(plan.points), enabled=not json_only) as progress:
+            try:
+                table = run.run(runner, progress)
+            except BaseException:  # Ctrl-C or SIGTERM (main's handler raises), a lost
+                # cluster, a plugin failure: keep every finished row; main reports the error
+                progress.stop()
+                table = run.table()
+                written = write_study(table, output)
+                print(
+                    f"aeroscale: {len(table.rows)} of {table.total} variants finished; they are "
+                    f"in {written['csv']} (run the sweep again to compute the rest)",
+                    file=sys.stderr,
+                )
+                raise
+        seconds = time.perf_counter() - started
+        data = study_data(loader.base.name, plan, table)
+        written = write_study(table, output, data, recorders)
     counts = table.counts()
     if json_only:
         document = {
@@ -117,51 +118,3 @@ def _recorders(registry: Any, record: bool, figures: bool) -> list[Any]:
         if (record and provider.default_enabled) or (figures and kind == "figures"):
             out.append(provider())
     return out
-
-
-class _Progress:
-    """A rich progress bar on stderr: count, rate and time left.
-
-    Refreshed by hand (``auto_refresh=False``) at most ten times a second: no refresh thread,
-    so worker processes can be forked safely while it is shown.
-    """
-
-    def __init__(self, total: int, enabled: bool):
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeRemainingColumn,
-        )
-
-        self._progress = Progress(
-            TextColumn("sweep"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("{task.fields[rate]}"),
-            TextColumn("ETA"),
-            TimeRemainingColumn(),
-            console=Console(stderr=True),
-            auto_refresh=False,
-            disable=not enabled,
-        )
-        self._task = self._progress.add_task("sweep", total=total, rate="")
-        self._started = time.perf_counter()
-        self._shown = 0.0
-        self._done = 0
-        self._progress.start()
-
-    def update(self, row: Any, cached: bool) -> None:
-        self._done += 1
-        now = time.perf_counter()
-        rate = self._done / max(now - self._started, 1e-9)
-        self._progress.update(self._task, advance=1, rate=f"{rate:.1f} variants/s")
-        if now - self._shown > 0.1:
-            self._shown = now
-            self._progress.refresh()
-
-    def stop(self) -> None:
-        self._progress.refresh()
-        self._progress.stop()

@@ -69,7 +69,11 @@ class InProcess:
 
 
 def _ignore_interrupts() -> None:
+    """A worker leaves Ctrl-C to the main process, and dies at once on SIGTERM (the pool's
+    ``terminate``): a forked worker inherits ``main``'s handler, which would raise inside the
+    worker's loop instead (a traceback, or a worker that keeps running its batch)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 class LocalPool:

@@ -1,62 +1,63 @@
 """A study's output folder: the table files, the recorders' plots and the cache.
 
 ```
-DIR/.aeroscale-study   marker: aeroscale wrote this folder (only such folders are reused)
-DIR/study.csv          the table (see aeroscale.study.table)
-DIR/study.parquet      the same table
-DIR/study.rrd          plots in a Rerun recording (unless --no-record)
-DIR/study.png          plots as a static figure (with --figures)
-DIR/.cache/            one JSON file per computed variant (aeroscale.study.cache)
+DIR/.aeroscale-manifest.json   the files a sweep wrote (aeroscale.folder): only they are replaced
+DIR/study.csv                  the table (see aeroscale.study.table)
+DIR/study.parquet              the same table
+DIR/study.rrd                  plots in a Rerun recording (unless --no-record)
+DIR/study.png                  plots as a static figure (with --figures)
+DIR/.cache/                    one JSON file per computed variant (aeroscale.study.cache)
 ```
 
-Unlike a run's folder, a study folder is not replaced as a whole (its cache must survive):
-each file is written to a temporary sibling and renamed into place.
+The folder follows :mod:`aeroscale.folder` (a run's output folder): the caller holds its
+:func:`~aeroscale.folder.output_lock` for the whole sweep, a user's own files in it are never
+touched, and the table and plots are staged beside it and moved in with the manifest. Unlike a
+run's folder it is not written in one piece: its cache fills during the sweep and survives it.
 """
 
 from __future__ import annotations
 
-from functools import partial
+import shutil
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from aeroscale.errors import PluginError, UsageError
+from aeroscale.folder import (
+    check_output_folder,
+    install,
+    read_manifest,
+    real_folder,
+    staging_folder,
+    write_manifest,
+)
 from aeroscale.providers import RecorderProvider
 from aeroscale.study.plan import StudyPlan
-from aeroscale.study.table import StudyTable, atomic_write, write_csv, write_parquet
+from aeroscale.study.table import StudyTable, write_csv, write_parquet
 
-MARKER = ".aeroscale-study"
 CACHE = ".cache"
 STEM = "study"
 
 
 def check_study_folder(folder: Path) -> None:
-    """Refuse a path that is neither new, empty, nor an earlier study folder.
+    """Refuse a path that is neither new, empty, nor an earlier aeroscale output folder
+    (:func:`aeroscale.folder.check_output_folder`).
 
     Raises
     ------
     UsageError
     """
-    if not folder.name or folder.name in (".", ".."):
-        raise UsageError(f"{folder}: name the study folder itself (e.g. -o studies/mass-ratio)")
-    if folder.exists() and not folder.is_dir():
-        raise UsageError(f"{folder}: exists and is not a folder; choose another -o")
-    if folder.is_dir() and any(folder.iterdir()) and not (folder / MARKER).exists():
-        raise UsageError(
-            f"{folder}: exists and is not an aeroscale study folder, so nothing is written "
-            "there (choose another -o, or remove it)"
-        )
-    for parent in folder.parents:
-        if parent.exists() and not parent.is_dir():
-            raise UsageError(f"{parent}: is a file, so {folder} cannot be created")
+    check_output_folder(folder)
 
 
 def open_study_folder(folder: Path) -> None:
-    """Create the folder and its marker."""
+    """Create the folder, with an empty manifest if it has none (an interrupted first sweep
+    leaves a folder the next one recognises)."""
+    folder = real_folder(folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        marker = folder / MARKER
-        if not marker.exists():
-            marker.write_text("written by aeroscale sweep; the cache in .cache/ may be removed\n")
+        if read_manifest(folder) is None:
+            write_manifest(folder, [])
     except OSError as exc:
         raise UsageError(f"{folder}: cannot create the study folder: {exc.strerror}") from exc
 
@@ -74,30 +75,46 @@ def study_data(name: str, plan: StudyPlan, table: StudyTable) -> dict[str, Any]:
     }
 
 
-def write_tables(table: StudyTable, folder: Path) -> dict[str, Path]:
-    """Write study.csv and study.parquet atomically; return their paths."""
-    paths = {"csv": folder / f"{STEM}.csv", "parquet": folder / f"{STEM}.parquet"}
-    try:
-        write_csv(table, paths["csv"])
-        write_parquet(table, paths["parquet"])
-    except OSError as exc:
-        raise UsageError(f"{folder}: cannot write the study table: {exc.strerror}") from exc
-    return paths
-
-
-def write_plots(
-    data: dict[str, Any], folder: Path, recorders: list[RecorderProvider]
+def write_study(
+    table: StudyTable,
+    folder: Path,
+    data: dict[str, Any] | None = None,
+    recorders: Sequence[RecorderProvider] = (),
 ) -> dict[str, Path]:
-    """Each recorder draws the study into ``DIR/study<suffix>``, atomically."""
-    written = {}
-    for recorder in recorders:
-        path = folder / f"{STEM}{recorder.suffix}"
-        try:
-            atomic_write(path, partial(recorder.record_study, data))
-        except Exception as exc:
-            raise PluginError(
-                f"recorder '{recorder.kind}' failed to draw the study: "
-                f"{type(exc).__name__}: {exc} (run with --no-record to skip the recording)"
-            ) from exc
-        written[recorder.kind] = path
+    """Write study.csv, study.parquet and each recorder's plots of ``data`` into ``folder``:
+    staged beside it, then moved in with the manifest (:func:`aeroscale.folder.install`).
+
+    Returns the path of each file, by role (``csv``, ``parquet``, a recorder's kind).
+    """
+    shown = Path(folder)
+    folder = real_folder(shown)
+    try:
+        staging = staging_folder(folder)
+    except OSError as exc:
+        raise UsageError(f"{shown}: cannot write the study table: {exc.strerror}") from exc
+    written = {"csv": shown / f"{STEM}.csv", "parquet": shown / f"{STEM}.parquet"}
+    try:
+        write_csv(table, staging / f"{STEM}.csv")
+        write_parquet(table, staging / f"{STEM}.parquet")
+        for recorder in recorders if data is not None else ():
+            name = f"{STEM}{recorder.suffix}"
+            _record(recorder, data, staging / name)
+            written[recorder.kind] = shown / name
+        install(staging, folder, sorted(p.name for p in staging.iterdir()))
+    except OSError as exc:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise UsageError(f"{shown}: cannot write the study table: {exc.strerror}") from exc
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
     return written
+
+
+def _record(recorder: RecorderProvider, data: Any, path: Path) -> None:
+    try:
+        recorder.record_study(data, path)
+    except Exception as exc:
+        raise PluginError(
+            f"recorder '{recorder.kind}' failed to draw the study: "
+            f"{type(exc).__name__}: {exc} (run with --no-record to skip the recording)"
+        ) from exc

@@ -123,6 +123,11 @@ EXPECTED_FIRST_LINE = {
     "lags_negative.toml": (
         "38: [approximation] lags: lags must be positive, got [0.025, -0.15, 0.6, 1.2]"
     ),
+    "extends_control_character.toml": (
+        "4: extends: the path '\\x00' has a control character (chain: "
+        'tests/bad_cases/extends_control_character.toml) (write extends = "base.toml", '
+        "relative to this file)"
+    ),
     "lags_overflow.toml": (
         "38: [approximation] lags: lag 1e+308 is outside [0.0013, 130] (10⁻³ to 100 times the "
         "fit's k_max = 1.3) (lags of the order of the reduced frequencies fitted, e.g. "

@@ -38,20 +38,33 @@ from aeroscale.cli import main
 from tests.conftest import ROOT
 
 CASES = ROOT / "cases"
+#: Theodorsen cases: checked and run. Every other shipped case (dlm) is only checked.
 RUN = ["presente2001/incompressible.toml", "textbook/hodges_pierce.toml"]
-CHECK_ONLY = ["presente2001/full_scale.toml", "presente2001/pzt_control.toml"]
+SHIPPED = sorted(str(p.relative_to(CASES)) for p in CASES.rglob("*.toml"))
+CHECK_ONLY = [name for name in SHIPPED if name not in RUN]
 DOCUMENTED_EXITS = {0, 1, 2, 3, 4}
 
 
 def _document(name: str) -> dict[str, Any]:
     """A shipped case as data: its own TOML, or — for a case that extends another, which a
-    mutated copy in a temporary folder could not find — the resolved case it stands for."""
+    mutated copy in a temporary folder could not find — the resolved case it stands for
+    (without its ``[scaling]``: the resolved values are already scaled)."""
     doc = tomllib.loads((CASES / name).read_text())
     if "extends" not in doc:
         return doc
     from aeroscale.case.load import load_case
 
-    return json.loads(json.dumps(load_case(CASES / name).settings))
+    resolved = json.loads(json.dumps(load_case(CASES / name).settings))
+    resolved.pop("scaling", None)
+    return resolved
+
+
+def _derived(name: str) -> dict[str, Any]:
+    """A shipped case that extends another as its own file, ``extends`` made absolute: the
+    mutations then reach ``extends``, ``[scaling]`` and the merge of the chain."""
+    doc = tomllib.loads((CASES / name).read_text())
+    doc["extends"] = str((CASES / name).parent / doc["extends"])
+    return doc
 
 
 def _fast_control() -> dict[str, Any]:
@@ -72,6 +85,8 @@ def _bases() -> list[tuple[str, dict[str, Any], bool]]:
     bases = [(name, _document(name), True) for name in RUN]
     bases.append(("fast_control", _fast_control(), True))
     bases += [(name, _document(name), False) for name in CHECK_ONLY]
+    extending = [n for n in SHIPPED if "extends" in tomllib.loads((CASES / n).read_text())]
+    bases += [(f"{name} (derived)", _derived(name), name in RUN) for name in extending]
     return bases
 
 
@@ -271,8 +286,10 @@ def check_example(example: tuple[str, str, bool]) -> None:
                 assert re.fullmatch(
                     r"aeroscale: \d+ problems? in the case; nothing was run", lines[-1]
                 ), err
+                # the mutated file, or a shipped base it extends (a problem in a base names it)
+                where = f"({re.escape(str(case))}|{re.escape(str(CASES))}/\\S+\\.toml):\\d+: "
                 for line in lines[:-1]:
-                    assert re.match(re.escape(str(case)) + r":\d+: ", line), line
+                    assert re.match(where, line), line
             if argv[0] == "run":
                 if code == 0:
                     results = json.loads(

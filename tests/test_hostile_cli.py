@@ -136,6 +136,28 @@ def test_a_path_that_is_not_a_regular_file_is_a_case_error(target, capsys, tmp_p
     assert err.splitlines()[0].startswith(f"{path}: cannot read: ")
 
 
+@pytest.mark.parametrize(
+    ("target", "message"),
+    [
+        ("/dev/zero", "base case '/dev/zero' is not a regular file, not a case file"),
+        ("a" * 300, "cannot be read: File name too long"),
+        ("base\\u001b[2J.toml", "has a control character"),
+        ("\\u0000", "has a control character"),
+    ],
+    ids=["device", "name-too-long", "escape", "nul"],
+)
+def test_a_base_that_cannot_be_a_case_file_is_refused_at_extends(target, message, capsys, tmp_path):
+    """Every file of an extends chain is read through the same guard, and the problem is
+    located at the extends line of the file that names it."""
+    path = tmp_path / "derived.toml"
+    path.write_text(f'schema = 1\nextends = "{target}"\n[case]\nname = "x"\n')
+    code, out, err = _cli(["check", str(path)], capsys)
+    assert code == 2 and out == ""
+    first = err.splitlines()[0]
+    assert first.startswith(f"{path}:2: extends: ") and message in first, first
+    assert "\x1b" not in err  # a control character is never printed raw to the terminal
+
+
 def test_an_unreadable_file_exits_2_like_a_missing_one(capsys, monkeypatch, tmp_path):
     path = tmp_path / "secret.toml"
     path.write_text(GOOD.read_text())

@@ -368,11 +368,28 @@ def read_chain(top: Layer) -> list[Layer]:
                 'write extends = "base.toml", relative to this file',
                 chain,
             )
+        if any(ord(char) < 32 or ord(char) == 127 for char in target):
+            # NUL: the OS refuses the path (ValueError); others would be printed to a terminal
+            raise _refused(
+                derived,
+                f"the path {target!r} has a control character",
+                'write extends = "base.toml", relative to this file',
+                chain,
+            )
         base_dir = derived.path.parent if derived.path is not None else Path()
         base_path = base_dir / target
         label_dir = os.path.dirname(derived.label)
         label = os.path.normpath(os.path.join(label_dir, target)) if label_dir else target
-        resolved = base_path.resolve()
+        try:
+            resolved = base_path.resolve()
+            kind = _file_kind(base_path)
+        except OSError as exc:  # a name too long, a loop of links, no permission
+            raise _refused(
+                derived,
+                f"base case {target!r} cannot be read: {exc.strerror}",
+                "check the path",
+                [*chain, label],
+            ) from None
         if resolved in seen:
             where = seen.index(resolved)
             cycle = [*chain, layers[where].label]
@@ -389,17 +406,17 @@ def read_chain(top: Layer) -> list[Layer]:
                 "a case cannot extend itself through other files",
                 cycle,
             )
-        if not base_path.exists():
+        if kind == "missing":
             raise _refused(
                 derived,
                 f"base case {target!r} not found",
                 f"the path is relative to {derived.label}'s folder",
                 [*chain, label],
             )
-        if base_path.is_dir():
+        if kind != "file":
             raise _refused(
                 derived,
-                f"base case {target!r} is a folder, not a case file",
+                f"base case {target!r} is {kind}, not a case file",
                 "name a .toml case file",
                 [*chain, label],
             )
@@ -425,6 +442,20 @@ def read_chain(top: Layer) -> list[Layer]:
         layers.append(layer)
         seen.append(resolved)
     return layers
+
+
+def _file_kind(path: Path) -> str:
+    """``"file"``, ``"missing"``, ``"a folder"`` or ``"not a regular file"`` (a device, a pipe:
+    reading one may never end). Raises OSError for a path that cannot be looked at."""
+    import stat
+
+    try:
+        mode = path.stat().st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        return "missing"
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    return "file" if stat.S_ISREG(mode) else "not a regular file"
 
 
 def _refused(derived: Layer, message: str, hint: str, files: list[str]) -> CaseError:

@@ -17,20 +17,13 @@ run's folder it is not written in one piece: its cache fills during the sweep an
 
 from __future__ import annotations
 
-import shutil
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 from aeroscale.errors import PluginError, UsageError
-from aeroscale.folder import (
-    check_output_folder,
-    install,
-    read_manifest,
-    real_folder,
-    staging_folder,
-    write_manifest,
-)
+from aeroscale.folder import check_output_folder, read_manifest, real_folder, write_manifest
 from aeroscale.providers import RecorderProvider
 from aeroscale.study.plan import StudyPlan
 from aeroscale.study.table import StudyTable, write_csv, write_parquet
@@ -82,32 +75,19 @@ def write_study(
     recorders: Sequence[RecorderProvider] = (),
 ) -> dict[str, Path]:
     """Write study.csv, study.parquet and each recorder's plots of ``data`` into ``folder``:
-    staged beside it, then moved in with the manifest (:func:`aeroscale.folder.install`).
+    staged beside it, then moved in with the manifest (:func:`aeroscale.output.write_folder`).
 
     Returns the path of each file, by role (``csv``, ``parquet``, a recorder's kind).
     """
-    shown = Path(folder)
-    folder = real_folder(shown)
-    try:
-        staging = staging_folder(folder)
-    except OSError as exc:
-        raise UsageError(f"{shown}: cannot write the study table: {exc.strerror}") from exc
-    written = {"csv": shown / f"{STEM}.csv", "parquet": shown / f"{STEM}.parquet"}
-    try:
-        write_csv(table, staging / f"{STEM}.csv")
-        write_parquet(table, staging / f"{STEM}.parquet")
-        for recorder in recorders if data is not None else ():
-            name = f"{STEM}{recorder.suffix}"
-            _record(recorder, data, staging / name)
-            written[recorder.kind] = shown / name
-        install(staging, folder, sorted(p.name for p in staging.iterdir()))
-    except OSError as exc:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise UsageError(f"{shown}: cannot write the study table: {exc.strerror}") from exc
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    return written
+    from aeroscale.output import write_folder
+
+    writers: dict[str, tuple[str, Callable[[Path], object]]] = {
+        "csv": (f"{STEM}.csv", partial(write_csv, table)),
+        "parquet": (f"{STEM}.parquet", partial(write_parquet, table)),
+    }
+    for recorder in recorders if data is not None else ():
+        writers[recorder.kind] = (f"{STEM}{recorder.suffix}", partial(_record, recorder, data))
+    return write_folder(folder, writers)
 
 
 def _record(recorder: RecorderProvider, data: Any, path: Path) -> None:

@@ -526,3 +526,19 @@ def test_exact_similarity_under_random_factors(length, velocity, density):
 @given(length=FACTOR, velocity=VELOCITY_FACTOR, density=FACTOR)
 def test_exact_similarity_under_random_factors_slow(length, velocity, density):
     _exact_similarity(length, velocity, density)
+
+
+def test_a_similarity_into_a_locked_folder_fails_before_the_runs(capsys, tmp_path, monkeypatch):
+    from aeroscale.folder import output_lock
+    from aeroscale.scaling import solutions
+
+    def no_runs(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise AssertionError("the runs started although the folder is locked")
+
+    monkeypatch.setattr(solutions, "compare_files", no_runs)
+    out_dir = tmp_path / "cmp"
+    with output_lock(out_dir):  # as another run writing there would
+        code, out, err = _cli(["similarity", str(FULL), str(SIMILAR), "-o", str(out_dir)], capsys)
+    assert code == 4 and out == ""
+    assert "another aeroscale run is writing to it (pid" in err
+    assert not out_dir.exists()

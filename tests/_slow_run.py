@@ -1,8 +1,9 @@
 """Run ``aeroscale`` in a child process, made slow on purpose (for the lock and signal tests).
 
 ``python -m tests._slow_run STAGE READY ARGS...``: STAGE is ``analysis`` (sleep before the
-analysis, holding the output lock) or ``recording`` (sleep inside a recorder, with a file
-already staged). READY is a path touched when the sleep starts.
+analysis, holding the output lock), ``recording`` (sleep inside a recorder, with a file
+already staged) or ``sweep`` (a study's variants of mass ratio 30 and more sleep in the
+worker that evaluates them). READY is a path touched when the sleep starts.
 """
 
 from __future__ import annotations
@@ -31,7 +32,19 @@ class _SlowRecorder(RecorderProvider):
 
 
 def _patch(stage: str, ready: Path) -> None:
-    if stage == "analysis":
+    if stage == "sweep":
+        import aeroscale.study.evaluate as evaluate_module
+
+        real_evaluate = evaluate_module.evaluate
+
+        def slow_evaluate(case):  # type: ignore[no-untyped-def]
+            if case.settings["section"]["mass_ratio"] >= 30:
+                ready.touch()
+                time.sleep(60)
+            return real_evaluate(case)
+
+        evaluate_module.evaluate = slow_evaluate  # type: ignore[assignment]
+    elif stage == "analysis":
         real_run = aeroscale.cli.run.run
 
         def slow_run(case, progress=None):

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -177,6 +178,33 @@ def test_sigint_exits_130_keeping_nothing_half_written(tmp_path):
     assert child.returncode == 130, err
     assert err.strip().splitlines()[-1] == "aeroscale: interrupted"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ready"]
+
+
+def test_sigterm_stops_a_pooled_sweep_keeping_its_finished_rows(tmp_path):
+    """One path for a signal: main's handler raises, the sweep writes its finished rows, the
+    pool's workers (sleeping in a variant) are terminated at once, no traceback."""
+    study = tmp_path / "study"
+    ready = tmp_path / "ready"
+    argv = ["sweep", str(GOOD), "--vary", "section.mass_ratio=10,20,30,40", "-o", str(study)]
+    argv += ["--no-record", "-j", "2"]
+    child = subprocess.Popen(
+        [sys.executable, "-m", "tests._slow_run", "sweep", str(ready), *argv],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait_for(ready, child)
+    started = time.monotonic()
+    child.send_signal(signal.SIGTERM)
+    _, err = child.communicate(timeout=60)
+    assert time.monotonic() - started < 30  # not the 60 s the workers sleep
+    assert child.returncode == 143, err
+    lines = err.strip().splitlines()
+    assert lines[-1] == "aeroscale: terminated" and "Traceback" not in err, err
+    assert re.search(r"\d of 4 variants finished", err), err
+    assert (study / "study.csv").exists() and (study / MANIFEST).exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ready", "study"]  # no lock, no staging
 
 
 def test_a_symbolic_link_to_nothing_is_refused_before_the_analysis(capsys, tmp_path):

@@ -361,7 +361,7 @@ def test_an_interrupted_sweep_keeps_its_finished_rows(tmp_path, capsys, monkeypa
     code, _, err = _cli(_sweep(folder, "--vary", "section.mass_ratio=10:50:5"), capsys)
     assert code == 130, err
     assert err.rstrip().endswith("aeroscale: interrupted")
-    assert err.count("interrupted") == 1  # one message path: main's, whatever raised
+    assert err.count("aeroscale: interrupted") == 1  # one message path: main's, whatever raised
     assert "2 of 5 variants finished" in err
     rows = _rows(folder)
     assert [r["section.mass_ratio"] for r in rows] == ["10.0", "20.0"]

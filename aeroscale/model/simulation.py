@@ -449,6 +449,20 @@ def simulate(
     if estimator is not None and output_matrix is None:
         raise ValueError("an estimator needs the output matrix")
     c_mat = output_matrix
+    # The locked flap (see the module docstring, 2.): a stop reaction along the flap's
+    # generalized-force direction B keeps β'' = 0, so x' = P A x (+ P B_g w) with
+    # P = I − B e_β'ᵀ / B_β'; discretised exactly like the free plant.
+    big_lock = dist_big_lock = None
+    if limits is not None:
+        proj = np.eye(n) - np.outer(b_col, np.eye(n)[ri]) / b_col[ri]
+        if disturbance_input is not None and dist_x is not None:
+            phi_lock, gam_w_lock = zoh(proj @ a, proj @ disturbance_input, dt)
+            dist_lock = w @ gam_w_lock.T
+            dist_big_lock = np.hstack([dist_lock, dist_lock @ rows.T])
+        else:
+            phi_lock, _ = zoh(proj @ a, b, dt)
+        big_lock = np.vstack([phi_lock, rows @ phi_lock])
+    lock = 0.0  # 0 free, ±1 locked on the ±β_max stop
     beta_limit = math.inf if limits is None else limits.deflection
     rate_limit = math.inf if limits is None else limits.rate
     z = np.empty(n + 3)
@@ -473,21 +487,47 @@ def simulate(
             u, code = hm, SAT_HINGE
         elif u < -hm:
             u, code = -hm, SAT_HINGE
-        impulse = False
+        if lock != 0.0 and lock * (p_b + g_b * u) < bm:
+            lock = 0.0  # the loads and the actuator pull the flap off its stop
+        if lock != 0.0:
+            # Locked on the stop: the actuator's moment (clipped) is reported; the motion is
+            # the constrained one, whatever the moment. stop: the held-equivalent reaction,
+            # the moment that a free step would need to stay at β_max (reported, and given to
+            # the estimator as the flap's total moment; it feeds nothing back into the plant).
+            u_eq = (lock * bm - p_b) / g_b
+            commanded[k] = cmd
+            moment[k] = u
+            stop[k] = u_eq - u
+            codes[k] = code | SAT_DEFLECTION | SAT_STOP
+            if k == steps:
+                break
+            assert big_lock is not None
+            np.dot(big_lock, x, out=z)
+            if k < last_active:
+                assert dist_big_lock is not None
+                z += dist_big_lock[k]
+            z[fi] = lock * bm  # exact: remove the rounding of the constrained map
+            z[ri] = 0.0
+            states[k + 1] = z[:n]
+            x = states[k + 1]
+            cmd, p_b, p_r = (rows @ x).tolist()
+            if estimator is not None:
+                estimator.predict(u_eq)
+            continue
+        landing = 0.0
         if limits is not None:
             lo_b, hi_b = (-bm - p_b) / g_b, (bm - p_b) / g_b
             lo_r, hi_r = (-rm - p_r) / g_r, (rm - p_r) / g_r
-            lo = lo_b if lo_b > lo_r else lo_r
-            hi = hi_b if hi_b < hi_r else hi_r
-            if lo <= hi:
-                if u < lo:
-                    u, code = lo, code | (SAT_DEFLECTION if lo == lo_b else SAT_RATE)
-                elif u > hi:
-                    u, code = hi, code | (SAT_DEFLECTION if hi == hi_b else SAT_RATE)
-            else:  # deflection has priority; the rate is then held by an impulsive stop
-                impulse = True
-                u = lo_b if u < lo_b else (hi_b if u > hi_b else u)
-                code |= SAT_DEFLECTION
+            # The rate limit first, then the deflection (it has priority): a command that
+            # would carry β past β_max lands the flap on its stop at the next sample.
+            if u < lo_r:
+                u, code = lo_r, code | SAT_RATE
+            elif u > hi_r:
+                u, code = hi_r, code | SAT_RATE
+            if u < lo_b:
+                u, code, landing = lo_b, (code & ~SAT_RATE) | SAT_DEFLECTION, -1.0
+            elif u > hi_b:
+                u, code, landing = hi_b, (code & ~SAT_RATE) | SAT_DEFLECTION, 1.0
         act = -hm if u < -hm else (hm if u > hm else u)
         commanded[k] = cmd
         moment[k] = act
@@ -504,11 +544,21 @@ def simulate(
         if k < last_active:
             assert dist_big is not None
             z += dist_big[k]
-        rate_next = z.item(ri)
-        if impulse and abs(rate_next) > rm:
-            np.multiply(b_big, (math.copysign(rm, rate_next) - rate_next) / b_col[ri], out=tmp)
-            z += tmp
-            code |= SAT_IMPULSE
+        if landing != 0.0:
+            rate_next = z.item(ri)
+            if landing * rate_next > 0.0:
+                # Inelastic impact on the stop: an impulsive reaction along B (it changes q'
+                # only) brings β' to 0, and the flap is locked from this sample on.
+                np.multiply(b_big, -rate_next / b_col[ri], out=tmp)
+                z += tmp
+                z[fi] = landing * bm
+                z[ri] = 0.0
+                lock = landing
+                code |= SAT_IMPULSE
+            elif abs(rate_next) > rm:  # touching the stop while moving off it too fast
+                np.multiply(b_big, (math.copysign(rm, rate_next) - rate_next) / b_col[ri], out=tmp)
+                z += tmp
+                code |= SAT_IMPULSE
         # Rounding guard: the projection keeps β, β' a relative 1e-12 inside the limits, so
         # these clips only ever remove rounding (a few ulps of ‖x‖).
         beta_next = z.item(fi)

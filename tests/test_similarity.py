@@ -27,6 +27,8 @@ from aeroscale.scaling.solutions import compare_files
 HERE = Path(__file__).parent / "similarity_cases"
 FULL, SIMILAR = HERE / "full.toml", HERE / "similar.toml"
 TWO_BROKEN, GSM_LIKE = HERE / "two_broken.toml", HERE / "gsm_like.toml"
+#: full.toml with the deflection limit binding too (every limit binds in case II).
+STOP = HERE / "stop.toml"
 #: Exact similarity: the two runs differ only by rounding in the SI → nondimensional
 #: conversions (≈ 1e-16) amplified by at most the conditioning of the closed loop; 1e-9 is
 #: the issue's requirement and leaves six orders of margin over what is measured (≤ 1e-15).
@@ -491,10 +493,20 @@ def test_usage_errors(capsys, args):
 # ---------------------------------------------------------------------------------------------
 
 
+@cache
+def _stop_outputs() -> dict[str, sim.Output]:
+    document = run(load_case(STOP)).to_json()
+    case_ii = next(s for s in document["simulations"] if s["name"] == "case-II")
+    # Every limit binds, the deflection stop included (docs/similarity.md §6).
+    assert case_ii["time_at_deflection_limit"] > 1.0
+    assert case_ii["time_at_rate_limit"] > 1.0 and case_ii["time_at_hinge_moment_limit"] > 1.0
+    return sim.outputs_of(document)
+
+
 def _exact_similarity(length: float, velocity: float, density: float) -> None:
     from aeroscale.scaling.derive import resolve_document, scaled_document
 
-    full_case = load_case(FULL)
+    full_case = load_case(STOP)
     model_case = resolve_document(
         scaled_document(full_case, Factors(length, velocity, density)).document
     )
@@ -503,8 +515,8 @@ def _exact_similarity(length: float, velocity: float, density: float) -> None:
     assert factors.velocity == pytest.approx(velocity, rel=1e-12)
     assert factors.density == pytest.approx(density, rel=1e-12)
     model = sim.outputs_of(run(model_case).to_json())
-    rows = sim.compare_outputs(_full_outputs(), model, factors, rtol=EXACT)
-    assert len(rows) == len(_full_outputs())
+    rows = sim.compare_outputs(_stop_outputs(), model, factors, rtol=EXACT)
+    assert len(rows) == len(_stop_outputs())
     bad = [(r.name, r.full, r.model_at_full_scale, r.relative_error) for r in rows if not r.held]
     assert not bad
 

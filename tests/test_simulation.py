@@ -460,3 +460,37 @@ def test_impulsive_rate_stop_keeps_limits_with_coarse_steps(
         _assert_within(out.states, out.actuator_moment, lim)
         impulses += int(np.count_nonzero(out.saturation & SAT_IMPULSE))
     assert impulses > 0
+
+
+def test_the_deflection_stop_keeps_rounding_at_rounding_level(
+    plant: tuple[AeroelasticModel, float],
+) -> None:
+    """Two runs one rounding apart stay one rounding apart while the flap sits on its stop.
+
+    The stop locks the flap (β = β_max, β' = 0, constrained dynamics) instead of solving each
+    step for the moment that lands β exactly on β_max — an inversion of the sampled plant
+    whose sampling zero near −1 amplified a 1e-16 difference to 4e-3 over this record
+    (measured with the old stop). Bound 1e-12: 1e-16 times a conditioning of the stable
+    sampled loop of at most ~1e4; measured 6e-15.
+    """
+    model, vf = plant
+    a, b = model.system_matrix(1.05 * vf), model.input_matrix(E_BETA)
+    gain = LqrController().design(a, b)
+    lim = ActuatorLimits(deflection=0.005, rate=0.05, hinge_moment=1.0)
+    x0 = np.zeros(18)
+    x0[1] = 0.01
+    kw = {"time_step": 0.04, "duration": 100.0, "flap_index": 2, "rate_index": 5}
+    one = simulate(a, b, gain, x0, limits=lim, **kw)  # type: ignore[arg-type]
+    two = simulate(a, b, gain, x0 * (1.0 + 2.0**-52), limits=lim, **kw)  # type: ignore[arg-type]
+    on_stop = (one.saturation & SAT_DEFLECTION) != 0
+    assert np.count_nonzero(on_stop) > 1000  # on the stop most of the record ...
+    assert np.count_nonzero(np.diff(on_stop.astype(int))) > 10  # ... landing and leaving it
+    _assert_within(one.states, one.actuator_moment, lim)
+    assert np.all(np.isfinite(one.states))
+    # Locked on the stop: the flap exactly at the (margined) limit with zero rate.
+    after = one.states[1:][on_stop[:-1]]
+    locked = after[:, 5] == 0.0
+    assert np.count_nonzero(locked) > 1000
+    assert np.abs(after[locked, 2]) == pytest.approx(0.005, rel=1e-11)
+    scale = np.max(np.abs(one.states))
+    assert np.max(np.abs(one.states - two.states)) / scale <= 1e-12

@@ -494,3 +494,25 @@ def test_the_deflection_stop_keeps_rounding_at_rounding_level(
     assert np.abs(after[locked, 2]) == pytest.approx(0.005, rel=1e-11)
     scale = np.max(np.abs(one.states))
     assert np.max(np.abs(one.states - two.states)) / scale <= 1e-12
+
+
+def test_a_control_that_does_not_accelerate_the_flap_is_an_analysis_error() -> None:
+    # The control pushes q1 only; q1' drags the flap (q2'' = q1'), so Γβ, Γβ' > 0 over a step
+    # but B_β' = 0: the locked-stop projection P = I − B e_β'ᵀ/B_β' would divide by zero.
+    a = np.zeros((4, 4))
+    a[0, 2] = a[1, 3] = 1.0
+    a[3, 2] = 1.0
+    b = np.array([[0.0], [0.0], [1.0], [0.0]])
+    lim = ActuatorLimits(deflection=0.1, rate=0.1, hinge_moment=1.0)
+    with pytest.raises(AnalysisError, match="does not accelerate the flap"):
+        simulate(
+            a,
+            b,
+            np.zeros((1, 4)),
+            np.zeros(4),
+            time_step=0.1,
+            duration=1.0,
+            flap_index=1,
+            rate_index=3,
+            limits=lim,
+        )

@@ -10,17 +10,22 @@ is sampled: u_k = −K x_k (or −K x̂_k with an observer) is held over [t̄_k,
 nonlinearity is the actuator saturation:
 
 1. **Hinge moment**: the command is clipped to |H̄| ≤ H̄_max (the actuator's force limit).
-2. **Deflection and rate stops**: from the exact discrete map, β_{k+1} = Φ_β x_k + Γ_β u and
-   β'_{k+1} = Φ_β' x_k + Γ_β' u are affine in u, so |β_{k+1}| ≤ β_max and |β'_{k+1}| ≤ β'_max
-   define an interval of admissible u. The moment is projected onto that interval: a command
-   that would carry the flap past a limit is reduced to the value that brings it exactly to the
-   limit at the next sample. Where the projection needs more than H̄_max (the air loads push
-   the flap against a stop), the excess is the reaction of a mechanical stop
-   (``stop_moment``); the actuator moment stays within H̄_max.
-3. If the deflection and rate intervals do not intersect (not met in practice: to first order
-   in Δt̄ they always do when the current sample is within the limits), deflection has
-   priority and the rate is then limited by an impulsive stop reaction that changes only
-   q' (by M⁻¹ e_β J), never q or η_a.
+2. **Rate stop**: from the exact discrete map, β'_{k+1} = Φ_β' x_k + Γ_β' u is affine in u, so
+   |β'_{k+1}| ≤ β'_max is an interval of u; a command outside it is reduced to the value that
+   brings the rate exactly to the limit at the next sample.
+3. **Deflection stop, landing**: likewise β_{k+1} = Φ_β x_k + Γ_β u; a command that would carry
+   the flap past β_max is reduced to the value that lands it on β_max at the next sample
+   (deflection has priority over the rate). If the flap then moves into the stop, an inelastic
+   impact — an impulsive reaction that changes only q' (by M⁻¹ e_β J, never q or η_a) — brings
+   β' to 0 and the flap is locked.
+4. **Deflection stop, locked**: β = ±β_max, β' = 0; the stop's reaction keeps β'' = 0, so the
+   motion is x' = P A x + P B_g w with P = I − B e_β'ᵀ/B_β' (the actuator's moment drops out),
+   discretised exactly. At each sample, if the free step with the actuator's moment would
+   leave β inside the limit, the flap is released. This model never inverts the sampled plant
+   from u to β while on the stop: that inversion (relative degree 2, a sampling zero near −1)
+   amplified rounding at every step (docs/theory.md §9.5).
+5. The actuator moment stays within H̄_max; the excess a landing needs, and the held
+   equivalent of the reaction while locked, is the mechanical stop's (``stop_moment``).
 
 Limits are therefore never exceeded at the samples (to a relative 1e-12 margin kept inside
 them for rounding). Between samples the exact motion can overshoot by O(Δt̄²) — not
@@ -408,6 +413,11 @@ def simulate(
             "check the actuator's force direction",
         )
     b_col = b[:, 0]
+    if limits is not None and b_col[ri] <= 0.0:
+        raise AnalysisError(
+            f"the control does not accelerate the flap (B_β' = {b_col[ri]:.3g})",
+            "check the actuator's force direction",
+        )
 
     n_samples = steps + 1
     time = np.linspace(0.0, duration, n_samples)

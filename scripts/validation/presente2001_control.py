@@ -1926,6 +1926,124 @@ def render(d: dict[str, Any]) -> str:
         f"our plant) case II diverges with either limit — a consequence of our lower V̄_F, not a "
         f"different saturation behaviour.\n"
     )
+    w("### 5.1 The deflection stop model (changed)\n")
+    w(
+        "The flap's deflection stop now **locks** the flap (docs/theory.md §9.5): when a step "
+        "would carry β past β_max, the flap lands on the stop, an inelastic impact brings β' to "
+        "0, and it then moves with the constrained dynamics (β = β_max, β' = 0, the stop "
+        "carrying the loads) until the actuator and the air loads pull it off. Before, every "
+        "step on the stop solved for the hinge moment that brings β exactly to β_max at the next "
+        "sample — an inversion of the sampled plant through its sampling zero near −1, which "
+        "amplified rounding ~1.5× per step (docs/similarity.md §6) and let the flap chatter on "
+        "the stop with a nonzero rate. Only the cases whose deflection limit is reached change: "
+        "of the shipped cases (`aeroscale run --json` on every `cases/presente2001/*.toml`, "
+        "before and after; every other simulation output is bit-identical) that is "
+        "`full_scale_tight_limit.toml`, whose case II changes as follows (one-time measurement "
+        "of the two models; the old one is no longer in the code):\n"
+    )
+    stop_rows = [
+        (
+            "`peak_plunge`",
+            "0.086924 → 0.086865 (−0.07%)",
+            "0.0967 (−9e-9)",
+            "11.422 → 11.101 (−2.8%)",
+        ),
+        (
+            "`peak_pitch`",
+            "0.015708 (=)",
+            "0.015708 (=)",
+            "5.1719 → 5.0270 (−2.8%)",
+        ),
+        (
+            "`peak_flap`, `peak_flap_rate_nondim`, `peak_hinge_moment_nondim`",
+            "at the limits (=)",
+            "at the limits (=)",
+            "at the limits (=)",
+        ),
+        (
+            "`peak_stop_moment`, N·m/m",
+            "4274 → 1856 (−57%)",
+            "9451 → 9838 (+4.1%)",
+            "12303 → 10501 (−15%)",
+        ),
+        (
+            "`peak_aerodynamic_hinge_moment`, N·m/m",
+            "34.564 → 34.509 (−0.16%)",
+            "38.943 → 38.952 (+0.02%)",
+            "2170.5 → 2109.7 (−2.8%)",
+        ),
+        (
+            "`peak_power`, W/m",
+            "4089.4 (=)",
+            "4561.5 → 4562.9 (+0.03%)",
+            "5095.8 (=)",
+        ),
+        (
+            "`average_power_nondim`",
+            "3.5558e-6 → 3.4459e-6 (−3.1%)",
+            "7.7826e-6 → 7.3758e-6 (−5.2%)",
+            "— (diverged)",
+        ),
+        (
+            "`average_aerodynamic_power_coefficient`",
+            "2.5394e-7 → 2.4458e-7 (−3.7%)",
+            "4.4708e-7 → 4.0952e-7 (−8.4%)",
+            "—",
+        ),
+        (
+            "`t2`",
+            "157.64 (=)",
+            "158.76 → 158.40 (−0.23%)",
+            "—",
+        ),
+        (
+            "`final_pitch_amplitude`",
+            "0.0011499 → 0.0011485 (−0.12%)",
+            "7.9087e-4 → 7.3539e-4 (−7.0%)",
+            "5.1719 → 5.0270 (−2.8%)",
+        ),
+        (
+            "`time_saturated`",
+            "12.76 → 13.08",
+            "111.00 → 109.48",
+            "195.96 → 196.16",
+        ),
+        (
+            "`time_at_hinge_moment_limit`",
+            "6.64 (=)",
+            "81.60 → 79.88",
+            "190.32 → 190.20",
+        ),
+        (
+            "`time_at_deflection_limit`",
+            "5.24 → 7.96",
+            "32.36 → 40.32",
+            "57.84 → 75.44",
+        ),
+        (
+            "`time_at_rate_limit`",
+            "4.52 (=)",
+            "61.36 → 60.28",
+            "100.04 → 100.08",
+        ),
+        (
+            "`outcome`",
+            "decayed (=)",
+            "decayed (=)",
+            "diverged (=)",
+        ),
+    ]
+    w(table(["output", "V̄_F", "1.025 V̄_F", "1.05 V̄_F"], [list(r) for r in stop_rows]) + "\n")
+    w(
+        "The peaks the limits set are unchanged; the flap now *rests* on its stop (longer "
+        "t̄ at the deflection limit, which now counts every locked step, where the old stop "
+        "alternated between the hinge-moment and deflection codes) and does no work there "
+        "(P = H β' = 0), so the average power falls by 3–5% and the aerodynamic power by 4–8%; "
+        "the diverging 1.05 V̄_F response grows 3% less in 200 t̄. Against the paper: the "
+        "plunge peak at V̄_F (8.69% → 8.69% of the semichord) is not closer to its 15% — the "
+        "paper's figures give no power or times to compare; the stabilised boundaries of the "
+        "table above are those of the new model.\n"
+    )
 
     # ---------------------------------------------------------------- hinge scaling
     w("## 6. Hinge moment, rate and power scaling (Eqs. 16, 25)\n")

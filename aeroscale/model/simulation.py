@@ -459,7 +459,7 @@ def simulate(
     if estimator is not None and output_matrix is None:
         raise ValueError("an estimator needs the output matrix")
     c_mat = output_matrix
-    # The locked flap (see the module docstring, 2.): a stop reaction along the flap's
+    # The locked flap (see the module docstring, 4.): a stop reaction along the flap's
     # generalized-force direction B keeps β'' = 0, so x' = P A x (+ P B_g w) with
     # P = I − B e_β'ᵀ / B_β'; discretised exactly like the free plant.
     big_lock = dist_big_lock = None

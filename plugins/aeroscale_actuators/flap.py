@@ -4,8 +4,9 @@ The control is the external hinge moment per unit span, nondimensional H̄ = H/(
 (Eq. 16), acting on the flap equation (generalized-force direction e_β). Limits: deflection
 |β| ≤ β_max, rate |dβ/dt| ≤ β̇_max and hinge moment |H| ≤ H_max per unit span; the time
 simulation enforces them with the saturation model of :mod:`aeroscale.model.simulation`
-(moment clip, then deflection and rate stops computed from the exact discrete map), so they are
-never exceeded at the samples. Power is P = H β̇ (Eq. 17), P̄ = H̄ β'.
+(moment clip, rate stop from the exact discrete map, and a deflection stop that locks the flap
+on β_max until the loads pull it off), so they are never exceeded at the samples. Power is
+P = H β̇ (Eq. 17), P̄ = H̄ β'.
 """
 
 from __future__ import annotations

@@ -25,6 +25,8 @@ from aeroscale_estimation.kalman import KalmanObserver, KalmanSettings
 
 from aeroscale.model.riccati import potter_care
 from aeroscale.model.simulation import (
+    SAT_DEFLECTION,
+    ActuatorLimits,
     SimulationSettings,
     run_simulation,
     simulate,
@@ -74,6 +76,7 @@ def main() -> None:
         speed_ratios=[1.025],
         duration=200.0,
     )
+    tight = ActuatorLimits(limits.deflection * 1.5 / 4.0, limits.rate, limits.hinge_moment)
     steady = KalmanObserver()
     varying = KalmanObserver(KalmanSettings(gain="time-varying"))
     c = steady.output_matrix(3, model.n_states)
@@ -91,6 +94,21 @@ def main() -> None:
             limits=limits,
         )
         assert len(out.time) == 5001 and np.any(out.saturation)
+        return out
+
+    def loop_on_stop() -> object:  # |β| ≤ 1.5°: the flap sits on its deflection stop
+        out = simulate(
+            a,
+            b,
+            gain,
+            x0,
+            time_step=0.04,
+            duration=200.0,
+            flap_index=2,
+            rate_index=5,
+            limits=tight,
+        )
+        assert np.count_nonzero(out.saturation & SAT_DEFLECTION) > 100
         return out
 
     def loop_with(observer: KalmanObserver) -> Callable[[], object]:
@@ -125,6 +143,7 @@ def main() -> None:
         ),
         ("  reference: control.lqr", lambda: control.lqr(a, b, np.eye(18), 100.0), None),
         ("5000-step saturated closed loop (simulate)", loop, 50e-3),
+        ("  the same with |β| ≤ 1.5°, on the deflection stop", loop_on_stop, 50e-3),
         (
             "  run_simulation (design + loop + metrics)",
             lambda: run_simulation(model, speed, sim, act, ctl, None, PAPER_SCALES),

@@ -2039,10 +2039,16 @@ def render(d: dict[str, Any]) -> str:
         "t̄ at the deflection limit, which now counts every locked step, where the old stop "
         "alternated between the hinge-moment and deflection codes) and does no work there "
         "(P = H β' = 0), so the average power falls by 3–5% and the aerodynamic power by 4–8%; "
-        "the diverging 1.05 V̄_F response grows 3% less in 200 t̄. Against the paper: the "
-        "plunge peak at V̄_F (8.69% → 8.69% of the semichord) is not closer to its 15% — the "
-        "paper's figures give no power or times to compare; the stabilised boundaries of the "
-        "table above are those of the new model.\n"
+        "the diverging 1.05 V̄_F response grows 3% less in 200 t̄. The stabilised boundaries "
+        "(table above) move little: with the paper's 1.5° limits 1.026 (old stop) → "
+        f"{fmt(b4['1.5 deg, 90 deg/s, 729.3 lbf·in/in (paper)'], '.3f')} V̄_F, without the "
+        f"rate limit 1.037 → {fmt(b4['1.5 deg, no rate limit, 729.3'], '.3f')}, without the "
+        f"moment limit 1.027 → {fmt(b4['1.5 deg, 90 deg/s, no moment limit'], '.3f')}, 1.5° "
+        f"only 1.045 → {fmt(b4['1.5 deg only'], '.3f')}. Against the paper: its qualitative "
+        "finding (the 1.5° limit expands the flutter boundary less than 4°) holds as before, "
+        "and the plunge peak at V̄_F (8.69% → 8.69% of the semichord) is no closer to its "
+        "15%: the change is neither closer to nor further from the paper where it can be "
+        "compared (its Figs. 13–14 give no power or times in numbers).\n"
     )
 
     # ---------------------------------------------------------------- hinge scaling

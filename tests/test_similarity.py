@@ -31,7 +31,9 @@ TWO_BROKEN, GSM_LIKE = HERE / "two_broken.toml", HERE / "gsm_like.toml"
 STOP = HERE / "stop.toml"
 #: Exact similarity: the two runs differ only by rounding in the SI → nondimensional
 #: conversions (≈ 1e-16) amplified by at most the conditioning of the closed loop; 1e-9 is
-#: the issue's requirement and leaves six orders of margin over what is measured (≤ 1e-15).
+#: the issue's requirement and leaves over three orders of margin over what is measured
+#: (≤ 1e-15 on full.toml; ≤ 3.2e-13 on stop.toml, six random factor triples, worst the
+#: last-tenth pitch amplitude).
 EXACT = 1e-9
 
 

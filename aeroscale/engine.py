@@ -103,10 +103,14 @@ class Aeroelastic:
         return self._interpolants[key]
 
 
-#: The p-k sweep starts where the highest structural frequency has k ≤ this: at lower speeds
+#: The p-k sweep starts where the highest still-air frequency has k ≤ this: at lower speeds
 #: a mode's k = ω/V̄ grows without bound and the aerodynamics would be needed far beyond any
 #: range they are accurate (or affordable) in.
 PK_MAX_REDUCED_FREQUENCY = 8.0
+#: Highest flight Mach number where incompressible (Mach-independent) loads are valid.
+INCOMPRESSIBLE_MACH = 0.3
+#: A searched range whose top has a flight Mach number above this gets a note.
+FAR_MACH = 2.0
 
 
 def _highest_frequency(section: TypicalSection) -> float:
@@ -125,19 +129,90 @@ def pk_speeds(section: TypicalSection, speeds: FloatArray) -> FloatArray:
     return covered if covered.size >= 2 else speeds[-2:]
 
 
+@dataclass(frozen=True)
+class StabilityAt:
+    """Root locus, every crossing and what to know about them, at one Mach number.
+
+    Attributes
+    ----------
+    locus : RootLocus
+    crossings : tuple of FlutterPoint
+        Every crossing of Re λ = 0, by speed (``direction`` tells which way).
+    notes : tuple of str
+    """
+
+    locus: st.RootLocus
+    crossings: tuple[st.FlutterPoint, ...]
+    notes: tuple[str, ...] = ()
+
+    @property
+    def flutter(self) -> st.FlutterPoint | None:
+        return st.first_flutter(list(self.crossings))
+
+
+def pk_system(system: Aeroelastic, mach: float, low: float, high: float) -> tuple[Any, float]:
+    """The p-k problem at ``mach`` and where its sweep starts (≥ ``low``)."""
+    from aeroscale.model import pk
+
+    c2 = system.rfa(mach).c2
+    omega = float(pk.still_air_roots(system.section, c2).imag.max())
+    start = min(max(low, omega / PK_MAX_REDUCED_FREQUENCY), 0.5 * (low + high))
+    k_max = max(2.0, 1.2 * omega / start)
+    return pk.PkSystem.build(system.section, system.interpolant(mach, k_max), c2), start
+
+
+def stability_at(
+    system: Aeroelastic,
+    mach: float,
+    speeds: tuple[float, float],
+    method: str,
+    tolerance: float,
+    steps: int = 0,
+) -> StabilityAt:
+    """Root locus and every crossing in ``speeds`` = (V̄_min, V̄_max) with the aerodynamics
+    at ``mach``; for p-k also checked against the p method (docs/theory.md §6)."""
+    low, high = speeds
+    model = system.model(mach)
+    if method == "p":
+        locus = st.p_sweep(model, low, high, steps)
+        return StabilityAt(locus, tuple(st.p_crossings(model, locus, tolerance)))
+    problem, start = pk_system(system, mach, low, high)
+    locus, complete, _ = st.pk_sweep(problem, start, high)
+    crossings = st.pk_crossings(problem, locus, tolerance)
+    notes = []
+    if not complete:
+        notes.append(
+            "flutter: the p-k sweep stopped refining its speed steps before every root was "
+            "resolved; check the root locus"
+        )
+    p_locus = st.p_sweep(model, start, high)
+    p_first = st.first_flutter(st.p_crossings(model, p_locus, tolerance))
+    pk_first = st.first_flutter(crossings)
+    misfit = max(float(np.max(system.rfa(mach).fit_error)), 1e-3)
+    if p_first is not None and (
+        pk_first is None or abs(pk_first.speed - p_first.speed) > misfit * p_first.speed
+    ):
+        recovered = st.pk_confirm(problem, p_first, locus, tolerance)
+        if recovered is not None and (pk_first is None or recovered.speed < pk_first.speed):
+            crossings = sorted([*crossings, recovered], key=lambda c: c.speed)
+        elif pk_first is None or p_first.speed < pk_first.speed:
+            found = "none" if pk_first is None else f"V̄ = {pk_first.speed:.6g}"
+            notes.append(
+                f"flutter: the p method (RFA) finds flutter at V̄ = {p_first.speed:.6g} "
+                f"(ω/ω_α = {p_first.frequency_ratio:.4g}) that the p-k search does not "
+                f"confirm (p-k: {found}); the RFA misfits Q by up to {misfit:.1%}"
+            )
+    return StabilityAt(locus, tuple(crossings), tuple(notes))
+
+
 def flutter_at(
     system: Aeroelastic, mach: float, speeds: FloatArray, method: str, tolerance: float
 ) -> tuple[st.RootLocus, st.FlutterPoint | None]:
-    """Root locus and flutter point with the aerodynamics at ``mach``."""
-    if method == "p":
-        model = system.model(mach)
-        locus = st.p_root_locus(model, speeds)
-        return locus, st.p_flutter(model, locus, tolerance)
-    speeds = pk_speeds(system.section, speeds)
-    k_max = max(2.0, 1.2 * _highest_frequency(system.section) / float(speeds[0]))
-    q = system.interpolant(mach, k_max)
-    locus = st.pk_root_locus(system.section, q, speeds)
-    return locus, st.pk_flutter(system.section, q, locus, tolerance)
+    """Root locus and flutter point with the aerodynamics at ``mach`` over the interval of
+    ``speeds`` (its size is the p method's count of equal steps)."""
+    interval = (float(speeds[0]), float(speeds[-1]))
+    result = stability_at(system, mach, interval, method, tolerance, int(np.size(speeds)))
+    return result.locus, result.flutter
 
 
 class _NoCriticalPoint(Exception):
@@ -219,8 +294,7 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
         system = aeroelastic_system(case)
     settings = case.stability
     low, high = settings.speeds
-    speeds = np.linspace(low, high, settings.steps)
-    method, tolerance = settings.method, settings.tolerance
+    method, tolerance, steps = settings.method, settings.tolerance, settings.steps
     mach_dependent = system.aerodynamics.mach_dependent
     matched = case.flow.mach == "matched"
     fixed_mach = 0.0 if matched else float(cast(float, case.flow.mach))
@@ -232,22 +306,27 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
             "aerodynamics do not depend on Mach number"
         )
 
+    def analyse(mach: float) -> StabilityAt:
+        return stability_at(system, mach, (low, high), method, tolerance, steps)
+
     # Flutter
     if matched and mach_dependent:
 
         def flutter_speed(mach: float) -> float | None:
-            point = flutter_at(system, mach, speeds, method, tolerance)[1]
+            point = analyse(mach).flutter
             return point.speed if point is not None else None
 
         flutter_mach, found, iterations, converged, reason = _match(flutter_speed, scales.mach)
-        locus, point = flutter_at(system, flutter_mach, speeds, method, tolerance)
-        if found is None:
-            point = None
+        result = analyse(flutter_mach)
+        point = result.flutter if found is not None else None
         if reason:
             notes.append(f"flutter: {reason}")
     else:
         flutter_mach, iterations, converged = fixed_mach, [], not mach_dependent
-        locus, point = flutter_at(system, flutter_mach, speeds, method, tolerance)
+        result = analyse(flutter_mach)
+        point = result.flutter
+    locus = result.locus
+    notes.extend(result.notes)
     flutter = None
     if point is not None:
         flutter = CriticalPoint(
@@ -289,11 +368,12 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
             f"flutter: an oscillatory root is already unstable at the lowest searched speed "
             f"V̄ = {locus.speeds[0]:.4g}; lower [stability] speeds to find where it crosses"
         )
-    if method == "pk" and locus.speeds[0] > speeds[0]:
+    if method == "pk" and locus.speeds[0] > low:
         notes.append(
-            f"p-k sweep starts at V̄ = {locus.speeds[0]:.4g}, where the highest structural "
+            f"p-k sweep starts at V̄ = {locus.speeds[0]:.4g}, where the highest still-air "
             f"mode has k = {PK_MAX_REDUCED_FREQUENCY:g}; below it no flutter is looked for"
         )
+    notes.extend(_validity_notes(system, scales, high, flutter, divergence))
     rfa = system.rfa(flutter_mach)
     misfit = float(np.max(rfa.fit_error))
     if misfit > RFA_MISFIT_NOTE:
@@ -316,7 +396,42 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
         flutter_mach,
         (low, high),
         tuple(notes),
+        result.crossings,
+        mach_dependent,
     )
+
+
+def _validity_notes(
+    system: Aeroelastic,
+    scales: Any,
+    high: float,
+    flutter: CriticalPoint | None,
+    divergence: CriticalPoint | None,
+) -> list[str]:
+    """Where a result, or the searched range, lies outside the aerodynamics' validity."""
+    notes = []
+    kind = system.aerodynamics.kind
+    incompressible = not system.aerodynamics.mach_dependent
+    if incompressible:
+        for point in (flutter, divergence):
+            if point is None:
+                continue
+            mach = scales.mach(point.speed)
+            if mach > INCOMPRESSIBLE_MACH:
+                notes.append(
+                    f"{point.kind} at flight M = {mach:.3f} is outside the validity of the "
+                    f"incompressible {kind} aerodynamics (M ≤ {INCOMPRESSIBLE_MACH:g}) by "
+                    f"ΔM = {mach - INCOMPRESSIBLE_MACH:.3f} ({mach / INCOMPRESSIBLE_MACH:.2g}× "
+                    'the limit); use a compressible provider (e.g. kind = "dlm")'
+                )
+    top = scales.mach(high)
+    if top > FAR_MACH:
+        limit = f"M ≤ {INCOMPRESSIBLE_MACH:g}" if incompressible else "M < 1"
+        notes.append(
+            f"[stability] speeds reach V̄ = {high:g} (flight M = {top:.3g}), far beyond where "
+            f"the {kind} aerodynamics hold ({limit}); crossings found there are not physical"
+        )
+    return notes
 
 
 def _unstable_at_start(locus: st.RootLocus) -> bool:

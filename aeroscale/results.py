@@ -119,6 +119,12 @@ class OpenLoop:
     notes : tuple of str
         What a user should know about how the results were found (e.g. where the p-k sweep
         started, or a flutter point beyond the RFA's fit range).
+    crossings : tuple of FlutterPoint
+        Every crossing of Re λ = 0 in the searched interval at ``locus_mach``, by speed; the
+        first destabilising one is the flutter point.
+    mach_dependent : bool
+        Whether the aerodynamics depend on Mach number (else a crossing's ``mach`` is its
+        flight Mach number).
     """
 
     method: str
@@ -129,6 +135,30 @@ class OpenLoop:
     locus_mach: float
     speeds: tuple[float, float]
     notes: tuple[str, ...] = ()
+    crossings: tuple[FlutterPoint, ...] = ()
+    mach_dependent: bool = False
+
+    def crossings_json(self, scales: Scales) -> list[dict[str, Any]]:
+        """``open_loop.crossings``: every crossing with speed, frequency, Mach, mode and
+        direction (DESIGN.md §6)."""
+        out = []
+        for c in self.crossings:
+            flight = scales.mach(c.speed)
+            out.append(
+                {
+                    "speed": c.speed,
+                    "frequency_ratio": c.frequency_ratio,
+                    "frequency_hz": c.frequency_ratio * scales.pitch_frequency / (2 * math.pi),
+                    "reduced_frequency": c.reduced_frequency,
+                    "mach": self.locus_mach if self.mach_dependent else flight,
+                    "flight_mach": flight,
+                    "mode": c.mode,
+                    "dominant_dof": DOF_NAMES[int(np.argmax(np.abs(c.mode_shape)))],
+                    "direction": c.direction,
+                    "method": self.method,
+                }
+            )
+        return out
 
 
 @dataclass(frozen=True)
@@ -174,6 +204,7 @@ class Results:
                     "divergence": (
                         ol.divergence.to_json(self.scales, ol.method) if ol.divergence else None
                     ),
+                    "crossings": ol.crossings_json(self.scales),
                     "searched_speeds": list(ol.speeds),
                     "notes": list(ol.notes),
                     "rfa_fit_error": {

@@ -191,12 +191,14 @@ def test_track_follows_nearest_roots():
 
 
 def test_pk_sweep_start_is_reported(textbook_case):
-    # ω_max ≈ 1.03 ω_α, so the sweep starts at V̄ = ω_max/8 ≈ 0.13 (the case asks for 0.2):
+    # The highest still-air root is below ω_α, so the sweep starts at V̄ = ω_max/8 < 0.13 (the
+    # case asks for 0.2):
     low = _with(textbook_case, method="pk", speeds=[0.05, 4.0])
     result = open_loop(low)
     assert result.locus.speeds[0] > 0.05
     assert any("p-k sweep starts" in note for note in result.notes)
-    assert not open_loop(_with(textbook_case, method="pk")).notes
+    notes = open_loop(_with(textbook_case, method="pk")).notes
+    assert not any("p-k sweep starts" in note for note in notes)
 
 
 def test_flutter_beyond_the_fit_range_is_flagged():

@@ -15,6 +15,7 @@ Eigenvalues are in t̄ units (multiples of ω_α): a root λ = σ + iω has freq
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -22,6 +23,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from aeroscale.model import pk, sweep
 from aeroscale.model.section import TypicalSection
 from aeroscale.model.statespace import AeroelasticModel
 
@@ -81,7 +83,10 @@ class FlutterPoint:
     mode_shape : ndarray, shape (n,), complex
         {ξ, α, β} of the flutter mode, scaled so its largest component is 1.
     mode : int
-        Index of the crossing root (column of the root locus).
+        Index of the crossing root (column of the root locus; for p-k the still-air root
+        index, ascending frequency).
+    direction : str
+        ``"destabilising"`` (Re λ goes from ≤ 0 to > 0 as V̄ grows) or ``"re-stabilising"``.
     """
 
     speed: float
@@ -89,6 +94,7 @@ class FlutterPoint:
     eigenvalue: complex
     mode_shape: ComplexArray
     mode: int
+    direction: str = "destabilising"
 
     @property
     def reduced_frequency(self) -> float:
@@ -117,45 +123,13 @@ def _normalise(vector: NDArray[np.complexfloating] | NDArray[np.floating]) -> Co
 
 
 def track(previous: ComplexArray, current: ComplexArray) -> NDArray[np.intp]:
-    """Permutation of ``current`` that continues ``previous``.
-
-    Each previous root takes its nearest current root, which is the minimum-total-distance
-    assignment whenever no two claim the same one. Roots whose nearest neighbour is contested
-    are assigned, among the current roots left over, by the least total distance, found
-    exhaustively for up to six of them (a sweep typically contests a pair of close roots).
-    More are contested when the RFA has repeated lag roots (e.g. −V̄γ_l, once per DOF, for
-    states the loads do not excite); those are interchangeable, and the contested and free
-    roots are paired in the same (real, imaginary) order.
-    """
+    """Permutation of ``current`` that continues ``previous``: the least-total-distance
+    pairing (:func:`aeroscale.model.sweep.assign`)."""
     cost = np.abs(previous[:, None] - current[None, :])
-    nearest = np.argmin(cost, axis=1)
-    counts = np.bincount(nearest, minlength=nearest.size)
-    if np.all(counts == 1):
-        return np.asarray(nearest)
-    alone = counts[nearest] == 1
-    contested = np.flatnonzero(~alone)
-    claimed = np.zeros(nearest.size, dtype=bool)
-    claimed[nearest[alone]] = True
-    free = np.flatnonzero(~claimed)
-    if contested.size <= 6:
-        sub_cost = cost[np.ix_(contested, free)]
-        from itertools import permutations
-
-        best = min(
-            permutations(range(free.size)),
-            key=lambda p: float(sub_cost[np.arange(contested.size), p].sum()),
-        )
-        columns = np.asarray(best)
-    else:
-        # Pair the contested roots and the free ones in the same (real, imaginary) order.
-        old, new = previous[contested], current[free]
-        order_old = np.lexsort((old.imag, old.real))
-        order_new = np.lexsort((new.imag, new.real))
-        columns = np.empty(contested.size, dtype=int)
-        columns[order_old] = order_new
-    permutation = nearest.copy()
-    permutation[contested] = free[columns]
-    return np.asarray(permutation)
+    rows, cols = sweep.assign(np.where(np.isfinite(cost), cost, np.inf))
+    permutation = np.empty(previous.size, dtype=np.intp)
+    permutation[rows] = cols
+    return permutation
 
 
 def find_root(f: Callable[[float], float], low: float, high: float, xtol: float) -> float:
@@ -200,20 +174,112 @@ def find_root(f: Callable[[float], float], low: float, high: float, xtol: float)
 
 
 def p_root_locus(model: AeroelasticModel, speeds: FloatArray) -> RootLocus:
-    """Eigenvalues of A(V̄) over ``speeds`` (ns,), tracked root by root."""
+    """Eigenvalues of A(V̄) at exactly ``speeds`` (ns,), tracked root by root."""
     speeds = np.asarray(speeds, dtype=float)
-    eigenvalues = np.asarray(np.linalg.eigvals(model.system_matrices(speeds)), dtype=complex)
-    first = eigenvalues[0]
-    eigenvalues[0] = first[np.lexsort((first.real, -np.abs(first.imag)))]
-    for i in range(1, speeds.size):
-        eigenvalues[i] = eigenvalues[i, track(eigenvalues[i - 1], eigenvalues[i])]
-    return RootLocus(np.asarray(speeds, dtype=float), eigenvalues, "p")
+    sets = _p_roots(model)(speeds)
+    first = sets[0]
+    sets[0] = first[np.lexsort((first.real, -np.abs(first.imag)))]
+    eigenvalues, _ = sweep.track_sets(speeds, sets)
+    return RootLocus(speeds, eigenvalues, "p")
+
+
+def _p_roots(model: AeroelasticModel) -> sweep.RootsAt:
+    def roots(speeds: FloatArray) -> list[ComplexArray]:
+        values = np.linalg.eigvals(model.system_matrices(speeds)).astype(complex)
+        return list(values)
+
+    return roots
+
+
+def p_sweep(model: AeroelasticModel, low: float, high: float, steps: int = 0) -> RootLocus:
+    """Root locus of A(V̄) on an adaptive grid over [low, high] (``steps`` equal steps merged
+    with a geometric grid, then refined where roots move fast or near Re λ = 0)."""
+    speeds, sets, _ = sweep.adaptive(_p_roots(model), sweep.initial_grid(low, high, steps))
+    first = sets[0]
+    sets[0] = first[np.lexsort((first.real, -np.abs(first.imag)))]
+    eigenvalues, _ = sweep.track_sets(speeds, sets)
+    return RootLocus(speeds, eigenvalues, "p")
 
 
 def _max_oscillatory_real(model: AeroelasticModel, speed: float) -> float:
     roots = np.linalg.eigvals(model.system_matrix(speed))
     oscillatory = roots[np.abs(roots.imag) > OSCILLATORY]
     return float(oscillatory.real.max()) if oscillatory.size else -np.inf
+
+
+def _refine(
+    locus: RootLocus,
+    step: int,
+    column: int,
+    direction: str,
+    solve: Callable[[float, complex], complex | None],
+    tolerance: float,
+) -> tuple[float, complex] | None:
+    """Refine the crossing of ``column`` between sweep speeds ``step`` and ``step + 1``.
+
+    ``solve(v, guess)`` returns the root at v continuing ``guess`` (the chord between the
+    bracket's roots); the crossing is where its real part is zero, to ``tolerance``/10.
+    """
+    low, high = float(locus.speeds[step]), float(locus.speeds[step + 1])
+    start = complex(locus.eigenvalues[step, column])
+    end = complex(locus.eigenvalues[step + 1, column])
+
+    def root(v: float) -> complex:
+        guess = start + (v - low) / (high - low) * (end - start)
+        found = solve(v, guess)
+        if found is None:
+            raise ValueError("root lost")
+        return found
+
+    def growth(v: float) -> float:
+        if v <= low:
+            return start.real
+        if v >= high:
+            return end.real
+        return root(v).real
+
+    try:
+        speed = find_root(growth, low, high, tolerance * 0.1)
+        value = root(speed) if low < speed < high else (start if speed <= low else end)
+    except ValueError:
+        return None
+    return speed, value
+
+
+def p_crossings(
+    model: AeroelasticModel, locus: RootLocus, tolerance: float = 1e-6
+) -> list[FlutterPoint]:
+    """Every crossing of Re λ = 0 by an oscillatory root of a p-method locus, by speed."""
+
+    def solve(v: float, guess: complex) -> complex:
+        found = np.linalg.eigvals(model.system_matrix(v))
+        return complex(found[np.argmin(np.abs(found - guess))])
+
+    out = []
+    for step, column, direction in sweep.brackets(locus.eigenvalues):
+        refined = _refine(locus, step, column, direction, solve, tolerance)
+        if refined is None:
+            continue
+        speed, root = refined
+        values, vectors = np.linalg.eig(model.system_matrix(speed))
+        k = int(np.argmin(np.abs(values - (root if root.imag > 0 else root.conjugate()))))
+        out.append(
+            FlutterPoint(
+                speed=speed,
+                frequency_ratio=float(abs(values[k].imag)),
+                eigenvalue=complex(values[k]),
+                mode_shape=_normalise(vectors[: model.dof, k]),
+                mode=int(column),
+                direction=direction,
+            )
+        )
+    return sorted(out, key=lambda c: c.speed)
+
+
+def first_flutter(crossings: list[FlutterPoint]) -> FlutterPoint | None:
+    """The lowest-speed destabilising crossing, or ``None``."""
+    up = [c for c in crossings if c.direction == "destabilising"]
+    return min(up, key=lambda c: c.speed) if up else None
 
 
 def p_flutter(
@@ -223,40 +289,9 @@ def p_flutter(
 
     A crossing is a tracked oscillatory root going from Re λ ≤ 0 at one sweep speed to
     Re λ > 0 at the next. A root that is already unstable at the first speed is not a
-    crossing inside the interval (the engine notes it); it does not hide a later crossing of
-    another root. Returns ``None`` if no root crosses.
+    crossing inside the interval (the engine notes it). Returns ``None`` if no root crosses.
     """
-    roots = locus.eigenvalues
-    # Upper half-plane only: each conjugate pair crosses once.
-    unstable = (roots.real > 0.0) & (roots.imag > OSCILLATORY)
-    crossings = np.argwhere(unstable[1:] & (roots.real[:-1] <= 0.0))
-    if crossings.size == 0:
-        return None
-    row = int(crossings[:, 0].min())
-    best: FlutterPoint | None = None
-    low, high = float(locus.speeds[row]), float(locus.speeds[row + 1])
-    for _, column in crossings[crossings[:, 0] == row]:
-        start, end = roots[row, column], roots[row + 1, column]
-
-        def tracked(v: float, start: complex = start, end: complex = end) -> complex:
-            guess = start + (v - low) / (high - low) * (end - start)
-            found = np.linalg.eigvals(model.system_matrix(v))
-            return complex(found[np.argmin(np.abs(found - guess))])
-
-        speed = find_root(lambda v: tracked(v).real, low, high, tolerance * 0.1)
-        if best is not None and speed >= best.speed:
-            continue
-        root = tracked(speed)
-        values, vectors = np.linalg.eig(model.system_matrix(speed))
-        k = int(np.argmin(np.abs(values - (root if root.imag > 0 else root.conjugate()))))
-        best = FlutterPoint(
-            speed=speed,
-            frequency_ratio=float(abs(values[k].imag)),
-            eigenvalue=complex(values[k]),
-            mode_shape=_normalise(vectors[: model.dof, k]),
-            mode=int(column),
-        )
-    return best
+    return first_flutter(p_crossings(model, locus, tolerance))
 
 
 def divergence(
@@ -291,122 +326,183 @@ def divergence(
 
 
 class LoadsInterpolant:
-    """Q(k) on a dense grid, interpolated by cubic splines in k (for the p-k method).
+    """Q(k) on a dense grid, interpolated by natural cubic splines in k (for the p-k method).
 
     The grid is geometric from 10⁻³ to ``k_max`` plus k = 0, so the k log k behaviour of the
-    circulatory loads near zero is resolved.
+    circulatory loads near zero is resolved; beyond ``k_max`` the end value is held. The
+    spline is solved here (a tridiagonal system, ``scipy.linalg.solve_banded``) rather than
+    by ``scipy.interpolate``, whose import alone costs 0.3 s of every p-k run.
     """
 
     def __init__(self, loads: LoadsFunction, k_max: float, points: int = 160):
-        from scipy.interpolate import CubicSpline
-
         grid = np.concatenate([[0.0], np.geomspace(1e-3, k_max, points - 1)])
-        table = loads(grid)
+        table = np.asarray(loads(grid), dtype=complex)
         self.k_max = float(k_max)
         self.grid = grid
         self.table = table
-        self._spline = CubicSpline(grid, table, axis=0)
+        m = grid.size
+        y = table.reshape(m, -1)
+        h = np.diff(grid)
+        rhs = np.zeros_like(y)
+        rhs[1:-1] = 6.0 * ((y[2:] - y[1:-1]) / h[1:, None] - (y[1:-1] - y[:-2]) / h[:-1, None])
+        banded = np.zeros((3, m))
+        banded[1] = 1.0
+        banded[1, 1:-1] = 2.0 * (h[:-1] + h[1:])
+        banded[0, 2:] = h[1:]
+        banded[2, :-2] = h[:-1]
+        self._second = scipy.linalg.solve_banded((1, 1), banded, rhs)
+        self._h = h
+        self._values = y
 
-    def __call__(self, k: float) -> ComplexArray:
-        kk = min(max(k, 0.0), self.k_max)
-        return np.asarray(self._spline(kk))
+    def __call__(self, k: float | FloatArray) -> ComplexArray:
+        """Q at k (scalar: shape (n, n); array: shape (nk, n, n))."""
+        kk = np.clip(np.asarray(k, dtype=float), 0.0, self.k_max)
+        scalar = kk.ndim == 0
+        kk = np.atleast_1d(kk)
+        i = np.clip(np.searchsorted(self.grid, kk, side="right") - 1, 0, self.grid.size - 2)
+        h = self._h[i][:, None]
+        a = (self.grid[i + 1][:, None] - kk[:, None]) / h
+        b = 1.0 - a
+        y, m2 = self._values, self._second
+        out = a * y[i] + b * y[i + 1] + ((a**3 - a) * m2[i] + (b**3 - b) * m2[i + 1]) * h * h / 6.0
+        shape = self.table.shape[1:]
+        result = out.reshape(kk.size, *shape)
+        return np.asarray(result[0] if scalar else result)
 
 
-def _pk_roots(
-    section: TypicalSection, q_of_k: Callable[[float], ComplexArray], speed: float, k: float
-) -> ComplexArray:
-    """Roots p (t̄ units) of the quadratic eigenproblem with Q frozen at k."""
-    n = section.dof
-    aero = (speed**2 / (np.pi * section.mass_ratio)) * q_of_k(k)
-    mass = section.mass_matrix().astype(complex)
-    companion = np.zeros((2 * n, 2 * n), dtype=complex)
-    companion[:n, n:] = np.eye(n)
-    companion[n:, :n] = -np.linalg.solve(mass, section.stiffness_matrix() - aero)
-    companion[n:, n:] = -np.linalg.solve(mass, section.damping_matrix())
-    return np.asarray(np.linalg.eigvals(companion))
+def _pk_system(
+    section: TypicalSection, q_of_k: LoadsFunction, apparent_mass: FloatArray | None
+) -> pk.PkSystem:
+    def loads(k: FloatArray) -> ComplexArray:
+        return np.asarray(q_of_k(k), dtype=complex).reshape(np.size(k), section.dof, section.dof)
 
-
-def pk_solve(
-    section: TypicalSection,
-    q_of_k: Callable[[float], ComplexArray],
-    speed: float,
-    guess: complex,
-    iterations: int = 60,
-    tolerance: float = 1e-11,
-) -> complex:
-    """Converge one p-k root at ``speed`` from ``guess`` (the same mode at a nearby speed)."""
-    p = complex(guess)
-    for iteration in range(iterations):
-        k = abs(p.imag) / speed
-        roots = _pk_roots(section, q_of_k, speed, k)
-        roots = roots[roots.imag >= -OSCILLATORY] if np.any(roots.imag >= -OSCILLATORY) else roots
-        new = complex(roots[np.argmin(np.abs(roots - p))])
-        if abs(new - p) < tolerance * max(1.0, abs(p)):
-            return new
-        p = 0.5 * (p + new) if iteration > 30 else new  # damp a late limit cycle
-    return p
+    return pk.PkSystem.build(section, loads, apparent_mass)
 
 
 def pk_root_locus(
-    section: TypicalSection, q_of_k: Callable[[float], ComplexArray], speeds: FloatArray
+    section: TypicalSection,
+    q_of_k: LoadsFunction,
+    speeds: FloatArray,
+    apparent_mass: FloatArray | None = None,
 ) -> RootLocus:
-    """p-k roots of every structural mode over ``speeds``, shape (ns, n), upper half-plane."""
-    n = section.dof
-    in_vacuo = scipy.linalg.eigvals(section.stiffness_matrix(), section.mass_matrix())
-    frequencies = np.sort(np.sqrt(np.abs(in_vacuo.real)))
-    eigenvalues = np.empty((speeds.size, n), dtype=complex)
-    guesses = [complex(0.0, w) for w in frequencies]
-    for i, speed in enumerate(speeds):
-        for j in range(n):
-            guesses[j] = pk_solve(section, q_of_k, float(speed), guesses[j])
-            eigenvalues[i, j] = guesses[j]
-    return RootLocus(np.asarray(speeds, dtype=float), eigenvalues, "pk")
+    """Every p-k root at exactly ``speeds`` (ns,), tracked from the still-air roots."""
+    system = _pk_system(section, q_of_k, apparent_mass)
+    speeds = np.asarray(speeds, dtype=float)
+    eigenvalues, _ = sweep.track_sets(speeds, pk.roots_at(system, speeds), system.still_air)
+    return RootLocus(speeds, eigenvalues, "pk")
+
+
+def pk_sweep(system: pk.PkSystem, low: float, high: float) -> tuple[RootLocus, bool, int]:
+    """p-k root locus on an adaptive grid over [low, high].
+
+    Returns
+    -------
+    locus, complete, lost
+        ``complete``: the refinement met its criteria everywhere; ``lost``: how many columns
+        ended before ``high`` (a root that vanished between two speeds, e.g. at a fold).
+    """
+    speeds, sets, complete = sweep.adaptive(
+        lambda v: pk.roots_at(system, v), sweep.initial_grid(low, high)
+    )
+    eigenvalues, lost = sweep.track_sets(speeds, sets, system.still_air)
+    return RootLocus(speeds, eigenvalues, "pk"), complete, len(lost)
+
+
+def pk_crossings(
+    system: pk.PkSystem, locus: RootLocus, tolerance: float = 1e-6
+) -> list[FlutterPoint]:
+    """Every crossing of Re p = 0 by an oscillatory p-k root, by speed."""
+    out = []
+    for step, column, direction in sweep.brackets(locus.eigenvalues):
+        refined = _refine(
+            locus, step, column, direction, lambda v, g: pk.root_near(system, v, g), tolerance
+        )
+        if refined is None:
+            continue
+        speed, p = refined
+        shape = pk_mode_shape(system, speed, p)
+        out.append(FlutterPoint(speed, float(abs(p.imag)), p, shape, column, direction))
+    return sorted(out, key=lambda c: c.speed)
 
 
 def pk_flutter(
     section: TypicalSection,
-    q_of_k: Callable[[float], ComplexArray],
+    q_of_k: LoadsFunction,
     locus: RootLocus,
     tolerance: float = 1e-6,
+    apparent_mass: FloatArray | None = None,
 ) -> FlutterPoint | None:
     """Lowest flutter crossing on a p-k root locus, refined to ``tolerance`` in V̄."""
-    roots = locus.eigenvalues
-    oscillatory = np.abs(roots.imag) > OSCILLATORY
-    best: FlutterPoint | None = None
-    for j in range(roots.shape[1]):
-        unstable = np.flatnonzero((roots[:, j].real > 0.0) & oscillatory[:, j])
-        if unstable.size == 0:
-            continue
-        first = int(unstable[0])
-        if first == 0:  # unstable from the start: not a crossing inside the interval
-            later = np.flatnonzero((roots[1:, j].real > 0.0) & (roots[:-1, j].real <= 0.0))
-            if later.size == 0:
-                continue
-            first = int(later[0]) + 1
-        if best is not None and locus.speeds[first - 1] >= best.speed:
-            continue  # this mode's bracket starts above the crossing already found
-        low, high = float(locus.speeds[first - 1]), float(locus.speeds[first])
-        start = complex(roots[first - 1, j])
-
-        def growth(v: float, start: complex = start) -> float:
-            return pk_solve(section, q_of_k, v, start).real
-
-        speed = find_root(growth, low, high, tolerance * 0.1)
-        p = pk_solve(section, q_of_k, speed, start)
-        if best is None or speed < best.speed:
-            shape = _pk_mode_shape(section, q_of_k, speed, p)
-            best = FlutterPoint(speed, float(abs(p.imag)), p, shape, j)
-    return best
+    system = _pk_system(section, q_of_k, apparent_mass)
+    return first_flutter(pk_crossings(system, locus, tolerance))
 
 
-def _pk_mode_shape(
-    section: TypicalSection, q_of_k: Callable[[float], ComplexArray], speed: float, p: complex
-) -> ComplexArray:
-    aero = (speed**2 / (np.pi * section.mass_ratio)) * q_of_k(abs(p.imag) / speed)
-    matrix = (
-        section.mass_matrix() * p**2
-        + section.damping_matrix() * p
-        + (section.stiffness_matrix() - aero)
-    )
+def pk_mode_shape(system: pk.PkSystem, speed: float, p: complex) -> ComplexArray:
+    """{ξ, α, β} of the p-k root p at ``speed`` (null vector of the flutter matrix)."""
+    n = system.dof
+    q = system.loads(np.array([abs(p.imag) / speed]))[0]
+    matrix = p * p * np.eye(n) + system.damping * p + system.stiffness - speed**2 * system.aero @ q
     _, _, vh = np.linalg.svd(matrix)
     return _normalise(vh[-1].conj())
+
+
+def pk_confirm(
+    system: pk.PkSystem, point: FlutterPoint, locus: RootLocus, tolerance: float = 1e-6
+) -> FlutterPoint | None:
+    """Look for a p-k crossing near a p-method one (``point``), continuing its root.
+
+    The p-k root continuing the p-method root is followed over V̄_p·(1 ± 20%) from V̄_p
+    outward; the first sign change of its real part is refined. Returns ``None`` if the
+    root is lost or does not cross there.
+    """
+    centre = point.speed
+    offsets = np.linspace(-0.2, 0.2, 17)
+    found: dict[int, complex] = {}
+    middle = int(np.argmin(np.abs(offsets)))
+    start = pk.root_near(system, centre, point.eigenvalue)
+    if start is None:
+        return None
+    found[middle] = start
+    for direction in (1, -1):
+        guess = start
+        i = middle + direction
+        while 0 <= i < offsets.size:
+            root = pk.root_near(system, centre * (1 + offsets[i]), guess)
+            if root is None:
+                break
+            found[i] = guess = root
+            i += direction
+    indices = sorted(found)
+    for a, b in itertools.pairwise(indices):
+        if found[a].real <= 0.0 < found[b].real:
+            low, high = centre * (1 + offsets[a]), centre * (1 + offsets[b])
+            solve = _continuation(system, low, high, found[a], found[b])
+            try:
+                speed = find_root(lambda v: solve(v).real, low, high, tolerance * 0.1)
+                p = solve(speed)
+            except ValueError:
+                return None
+            column = _nearest_column(locus, speed, p)
+            return FlutterPoint(speed, abs(p.imag), p, pk_mode_shape(system, speed, p), column)
+    return None
+
+
+def _continuation(
+    system: pk.PkSystem, low: float, high: float, at_low: complex, at_high: complex
+) -> Callable[[float], complex]:
+    """The p-k root at v ∈ [low, high] continuing the chord between the bracket's roots."""
+
+    def solve(v: float) -> complex:
+        guess = at_low + (v - low) / (high - low) * (at_high - at_low)
+        value = pk.root_near(system, v, guess)
+        if value is None:
+            raise ValueError("root lost")
+        return value
+
+    return solve
+
+
+def _nearest_column(locus: RootLocus, speed: float, root: complex) -> int:
+    row = locus.eigenvalues[int(np.argmin(np.abs(locus.speeds - speed)))]
+    distance = np.where(np.isfinite(row), np.abs(row - root), np.inf)
+    return int(np.argmin(distance)) if distance.size else 0

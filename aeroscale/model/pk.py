@@ -1,0 +1,342 @@
+"""The p-k method: every root at one speed, found independently of any other speed.
+
+With Q(k) the exact loads, a p-k root at speed V̄ is an eigenvalue p (t̄ units) of the
+frozen-k problem
+
+    (M̄ p² + C̄ p + K̄ − (V̄²/πμ) Q(k)) v = 0    at    k = Im p / V̄,
+
+i.e. a fixed point of ω ↦ Im λ(ω/V̄). Sort the 2n frozen-k eigenvalues at ω = kV̄ by Im λ and
+keep the upper n (ranks j = 0 … n−1, ascending). Order statistics of continuous functions are
+continuous, so each
+
+    f_j(ω) = Im λ_(j)(ω/V̄) − ω
+
+is continuous in ω, and the oscillatory p-k roots are exactly the zeros of the f_j with
+ω > 0 (a root of any branch has some rank there, and conversely). At ω = 0, Q(0) is real, the
+spectrum is conjugate-symmetric and f_j(0) ≥ 0; for large ω, Im λ tends to the bounded
+still-air values, so f_j < 0. Every rank with f_j(0) > 0 therefore has an odd number of
+zeros: :func:`roots_at` brackets them on an ω grid (cells whose sign pattern could hide a
+pair of zeros, judged from a Lipschitz bound of the neighbouring slopes, are subdivided) and
+refines every bracket at once by false position (Illinois) with bisection safeguards, which
+needs no derivative and cannot oscillate the way successive substitution on k does where
+|d Im λ/dk|/V̄ > 1. Real eigenvalues at ω = 0 are the aperiodic p-k roots (k = 0 exactly).
+
+Derivation and guarantees: docs/theory.md §6.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from aeroscale.model.section import TypicalSection
+
+ComplexArray = NDArray[np.complex128]
+FloatArray = NDArray[np.float64]
+#: Q(k) for an array of k, shape (nk, n, n).
+LoadsFunction = Callable[[FloatArray], ComplexArray]
+
+#: |Im λ| below this (in units of ω_α) counts as a real root.
+OSCILLATORY = 1e-6
+#: The ω scan grid: 0 and a geometric grid from 10⁻³Ω to Ω (Ω bounds every root).
+SCAN_POINTS = 20
+#: Relative tolerance in ω of the refined roots of a sweep.
+SWEEP_XTOL = 1e-9
+#: Most false-position iterations per bracket.
+MAX_ITERATIONS = 80
+
+
+@dataclass(frozen=True)
+class PkSystem:
+    """The matrices of the p-k problem, premultiplied by M̄⁻¹, and the loads.
+
+    Attributes
+    ----------
+    stiffness, damping : ndarray, shape (n, n)
+        M̄⁻¹K̄ and M̄⁻¹C̄.
+    aero : ndarray, shape (n, n)
+        M̄⁻¹/(πμ): the loads enter as V̄² · aero · Q(k).
+    loads : callable
+        Q(k) for an array of k, shape (nk, n, n).
+    still_air : ndarray, shape (n,), complex
+        Still-air roots iω₀ of (M̄ − C₂/(πμ), K̄) (apparent mass included), ascending ω₀.
+    """
+
+    stiffness: FloatArray
+    damping: FloatArray
+    aero: FloatArray
+    loads: LoadsFunction
+    still_air: ComplexArray
+
+    @classmethod
+    def build(
+        cls,
+        section: TypicalSection,
+        loads: LoadsFunction,
+        apparent_mass: FloatArray | None = None,
+    ) -> PkSystem:
+        """From a section, its loads Q(k) and C₂ (the loads' k² term; ``None``: zero)."""
+        mass = section.mass_matrix()
+        return cls(
+            stiffness=np.asarray(np.linalg.solve(mass, section.stiffness_matrix()), float),
+            damping=np.asarray(np.linalg.solve(mass, section.damping_matrix()), float),
+            aero=np.asarray(np.linalg.inv(mass) / (np.pi * section.mass_ratio), float),
+            loads=loads,
+            still_air=still_air_roots(section, apparent_mass),
+        )
+
+    @property
+    def dof(self) -> int:
+        return int(self.stiffness.shape[0])
+
+    def frozen(self, speeds: FloatArray, omegas: FloatArray) -> ComplexArray:
+        """Frozen-k eigenvalues at k = ω/V̄, sorted by Im, shape (m, 2n)."""
+        v = np.asarray(speeds, dtype=float)
+        w = np.asarray(omegas, dtype=float)
+        n = self.dof
+        q = self.loads(w / v)
+        companion = np.zeros((v.size, 2 * n, 2 * n), dtype=complex)
+        companion[:, :n, n:] = np.eye(n)
+        companion[:, n:, :n] = (v * v)[:, None, None] * np.einsum("ij,mjk->mik", self.aero, q)
+        companion[:, n:, :n] -= self.stiffness
+        companion[:, n:, n:] = -self.damping
+        values = np.linalg.eigvals(companion)
+        order = np.argsort(values.imag, axis=1)
+        return np.asarray(np.take_along_axis(values, order, axis=1))
+
+    def ranked(
+        self, speeds: FloatArray, omegas: FloatArray, ranks: NDArray[np.intp]
+    ) -> ComplexArray:
+        """The rank-``ranks`` root (ascending Im among the upper n) at each (V̄, ω)."""
+        values = self.frozen(speeds, omegas)
+        return np.asarray(values[np.arange(values.shape[0]), self.dof + np.asarray(ranks)])
+
+
+def still_air_roots(section: TypicalSection, apparent_mass: FloatArray | None) -> ComplexArray:
+    """iω₀ of (M̄ − C₂/(πμ)) q'' + K̄ q = 0, ascending ω₀ (C₂ ``None``: in vacuo).
+
+    As V̄ → 0 at fixed ω, k → ∞ and only the loads' k² term remains, Q ≈ −k²C₂, so the p-k
+    roots start at these, not at the in-vacuo ones: with a light section (small μ) the
+    apparent mass lowers them a long way (the flap's most).
+    """
+    import scipy.linalg
+
+    n = section.dof
+    c2 = np.zeros((n, n)) if apparent_mass is None else np.asarray(apparent_mass, dtype=float)
+    mass = section.mass_matrix() - c2 / (np.pi * section.mass_ratio)
+    values = scipy.linalg.eigvals(section.stiffness_matrix(), mass)
+    return np.asarray(1j * np.sort(np.sqrt(np.abs(values.real))), dtype=complex)
+
+
+def _scan_limit(system: PkSystem, speeds: FloatArray) -> FloatArray:
+    """Ω per speed: above every frozen-k frequency seen at k = 0 and in still air."""
+    quasi_steady = system.frozen(speeds, np.zeros(speeds.size))
+    top = np.maximum(np.abs(quasi_steady.imag).max(axis=1), float(system.still_air.imag.max()))
+    return np.asarray(1.5 * top + 1e-3)
+
+
+def _illinois(
+    evaluate: Callable[[NDArray[np.intp], FloatArray], tuple[FloatArray, ComplexArray]],
+    low: FloatArray,
+    high: FloatArray,
+    f_low: FloatArray,
+    f_high: FloatArray,
+    xtol: float,
+) -> tuple[FloatArray, ComplexArray]:
+    """Vectorised false position with the Illinois modification on brackets [low, high]
+    (f changes sign across each); ``evaluate(indices, x)`` gives f and the root there.
+
+    A bracket is done when the secant estimate of the distance to its zero, |f|/|slope| with
+    the bracket's slope, is below ``xtol``·max(1, x), or when the bracket itself is. A guess
+    outside the bracket is replaced by its midpoint (never slower than bisection there).
+    """
+    low, high, f_low, f_high = (np.array(a, dtype=float) for a in (low, high, f_low, f_high))
+    m = low.size
+    x = 0.5 * (low + high)
+    roots = np.full(m, np.nan + 0j)
+    side = np.zeros(m, dtype=int)
+    active = np.arange(m)
+    for _ in range(MAX_ITERATIONS):
+        if active.size == 0:
+            break
+        lo, hi, flo, fhi = low[active], high[active], f_low[active], f_high[active]
+        guess = (lo * fhi - hi * flo) / (fhi - flo)
+        guess = np.where((lo < guess) & (guess < hi), guess, 0.5 * (lo + hi))
+        f, root = evaluate(active, guess)
+        x[active], roots[active] = guess, root
+        slope = np.abs((fhi - flo) / (hi - lo))
+        right = (f > 0.0) == (fhi > 0.0)
+        # Illinois: halve the retained end's value when the same end is kept twice.
+        f_low[active] = np.where(right, np.where(side[active] == -1, 0.5 * flo, flo), f)
+        low[active] = np.where(right, lo, guess)
+        f_high[active] = np.where(right, f, np.where(side[active] == 1, 0.5 * fhi, fhi))
+        high[active] = np.where(right, guess, hi)
+        side[active] = np.where(right, -1, 1)
+        scale = xtol * np.maximum(1.0, np.abs(guess))
+        done = (np.abs(f) <= scale * slope) | (high[active] - low[active] <= scale)
+        active = active[~done]
+    return x, roots
+
+
+def roots_at(system: PkSystem, speeds: FloatArray, xtol: float = SWEEP_XTOL) -> list[ComplexArray]:
+    """Every p-k root at each speed (oscillatory ones in the upper half-plane, then real ones).
+
+    Parameters
+    ----------
+    system : PkSystem
+    speeds : ndarray, shape (ns,)
+    xtol : float
+        Relative tolerance in ω.
+
+    Returns
+    -------
+    list of ndarray (complex), one per speed, oscillatory roots by ascending ω, then real roots
+    by descending real part.
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    ns, n = speeds.size, system.dof
+    limit = _scan_limit(system, speeds)
+    fractions = np.concatenate([[0.0], np.geomspace(1e-3, 1.0, SCAN_POINTS - 1)])
+    omegas = limit[:, None] * fractions[None, :]  # (ns, nw)
+    nw = fractions.size
+    values = system.frozen(np.repeat(speeds, nw), omegas.ravel()).reshape(ns, nw, 2 * n)
+    upper = values[:, :, n:]  # (ns, nw, n) ranks ascending
+    f = upper.imag - omegas[:, :, None]
+    # Make sure Ω bounds every root: extend where the top rank is still above the line.
+    for _ in range(4):
+        short = np.flatnonzero(f[:, -1, :].max(axis=1) >= 0.0)
+        if short.size == 0:
+            break
+        limit[short] *= 2.0
+        omegas[short] = limit[short, None] * fractions[None, :]
+        more = system.frozen(np.repeat(speeds[short], nw), omegas[short].ravel())
+        upper[short] = more.reshape(short.size, nw, 2 * n)[:, :, n:]
+        f[short] = upper[short].imag - omegas[short, :, None]
+        values[short] = more.reshape(short.size, nw, 2 * n)
+    brackets = _brackets(system, speeds, omegas, f)
+    found: list[list[complex]] = [[] for _ in range(ns)]
+    if brackets[0].size:
+        s, r, lo, hi, flo, fhi = brackets
+        sp = speeds[s]
+
+        def evaluate(idx: NDArray[np.intp], w: FloatArray) -> tuple[FloatArray, ComplexArray]:
+            root = system.ranked(sp[idx], w, r[idx])
+            return np.asarray(root.imag - w), root
+
+        _, roots = _illinois(evaluate, lo, hi, flo, fhi, xtol)
+        for i, root in zip(s, roots, strict=True):
+            if root.imag > OSCILLATORY:
+                found[int(i)].append(complex(root))
+    out = []
+    for i in range(ns):
+        at_rest = values[i, 0]
+        real = np.sort(at_rest.real[np.abs(at_rest.imag) <= OSCILLATORY])[::-1]
+        oscillatory = sorted(found[i], key=lambda z: z.imag)
+        out.append(np.asarray([*oscillatory, *real.astype(complex)], dtype=complex))
+    return out
+
+
+def _brackets(
+    system: PkSystem, speeds: FloatArray, omegas: FloatArray, f: FloatArray
+) -> tuple[NDArray[np.intp], NDArray[np.intp], FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Sign changes of f_j over the ω grid, after subdividing the cells that could hide two.
+
+    f (ns, nw, n). A cell [a, b] without a sign change can still hold two zeros only if f
+    reaches zero inside, which a function with slope at most L there cannot do unless
+    |f(a)| + |f(b)| ≤ L (b − a); L is taken as twice the largest slope of the cell and its
+    neighbours. Such cells are evaluated at their midpoint; a sign change there splits the
+    cell into two brackets.
+    """
+    n = f.shape[2]
+    dw = np.diff(omegas, axis=1)[:, :, None]  # (ns, nw-1, 1)
+    slope = np.abs(np.diff(f, axis=1)) / np.where(dw > 0, dw, 1.0)
+    neighbour = slope.copy()
+    neighbour[:, 1:] = np.maximum(neighbour[:, 1:], slope[:, :-1])
+    neighbour[:, :-1] = np.maximum(neighbour[:, :-1], slope[:, 1:])
+    a, b = f[:, :-1], f[:, 1:]
+    change = (a > 0.0) != (b > 0.0)
+    # The first cell starts at ω = 0, where f_j = 0 for a real root: not an oscillatory one.
+    change[:, 0] &= a[:, 0] > OSCILLATORY
+    suspicious = ~change & (np.abs(a) + np.abs(b) <= 2.0 * neighbour * dw)
+    suspicious[:, 0] = False
+    s, c, r = np.nonzero(change)
+    lists = [
+        s,
+        r,
+        omegas[s, c],
+        omegas[s, c + 1],
+        f[s, c, r],
+        f[s, c + 1, r],
+    ]
+    s2, c2, r2 = np.nonzero(suspicious)
+    if s2.size:
+        mid = 0.5 * (omegas[s2, c2] + omegas[s2, c2 + 1])
+        roots = system.frozen(speeds[s2], mid)
+        f_mid = roots[np.arange(s2.size), n + r2].imag - mid
+        # A sign change at the midpoint means two zeros: one in each half.
+        hit = np.flatnonzero((f_mid > 0.0) != (f[s2, c2, r2] > 0.0))
+        for half in (0, 1):
+            ends = (omegas[s2, c2], mid) if half == 0 else (mid, omegas[s2, c2 + 1])
+            values = (f[s2, c2, r2], f_mid) if half == 0 else (f_mid, f[s2, c2 + 1, r2])
+            lists[0] = np.concatenate([lists[0], s2[hit]])
+            lists[1] = np.concatenate([lists[1], r2[hit]])
+            lists[2] = np.concatenate([lists[2], ends[0][hit]])
+            lists[3] = np.concatenate([lists[3], ends[1][hit]])
+            lists[4] = np.concatenate([lists[4], values[0][hit]])
+            lists[5] = np.concatenate([lists[5], values[1][hit]])
+    return (
+        np.asarray(lists[0], dtype=np.intp),
+        np.asarray(lists[1], dtype=np.intp),
+        np.asarray(lists[2], dtype=float),
+        np.asarray(lists[3], dtype=float),
+        np.asarray(lists[4], dtype=float),
+        np.asarray(lists[5], dtype=float),
+    )
+
+
+def root_near(
+    system: PkSystem, speed: float, guess: complex, xtol: float = 1e-13
+) -> complex | None:
+    """The p-k root at ``speed`` continuing ``guess`` (a root at a nearby speed), or ``None``.
+
+    The rank j of the frozen-k eigenvalue nearest ``guess`` at ω = Im(guess) names the branch;
+    the nearest sign change of f_j around ω is bracketed on a small grid (widened up to a
+    factor 4) and refined by false position.
+    """
+    n = system.dof
+    v = float(speed)
+    if guess.imag <= OSCILLATORY:
+        at_rest = system.frozen(np.array([v]), np.zeros(1))[0]
+        real = at_rest[np.abs(at_rest.imag) <= OSCILLATORY]
+        return complex(real[np.argmin(np.abs(real - guess))].real) if real.size else None
+    w0 = float(guess.imag)
+    here = system.frozen(np.array([v]), np.array([w0]))[0, n:]
+    rank = int(np.argmin(np.abs(here - guess)))
+    for spread in (0.05, 0.3, 1.0, 3.0):
+        t = np.linspace(-1.0, 1.0, 9)
+        w = w0 * np.exp(spread * t)
+        roots = system.frozen(np.full(w.size, v), w)[:, n + rank]
+        f = roots.imag - w
+        cells = np.flatnonzero((f[:-1] > 0.0) != (f[1:] > 0.0))
+        if cells.size:
+            c = int(cells[np.argmin(np.abs(w[cells] - w0))])
+
+            def evaluate(
+                idx: NDArray[np.intp], x: FloatArray
+            ) -> tuple[FloatArray, ComplexArray]:
+                root = system.ranked(np.full(x.size, v), x, np.full(x.size, rank))
+                return np.asarray(root.imag - x), root
+
+            _, found = _illinois(
+                evaluate,
+                w[[c]],
+                w[[c + 1]],
+                f[[c]],
+                f[[c + 1]],
+                xtol,
+            )
+            return complex(found[0])
+    return None

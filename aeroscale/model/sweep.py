@@ -1,0 +1,226 @@
+"""Root loci on adaptive speed grids: pairing roots across speeds, refining where they move
+fast or come near Re λ = 0, and every crossing of the imaginary axis (p and p-k methods).
+
+The root sets come from a function of the speeds alone (eigenvalues of A(V̄) for the p
+method, :func:`aeroscale.model.pk.roots_at` for p-k), so which roots exist never depends on
+the tracking; the tracking only names them (columns) for plots and crossings.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+ComplexArray = NDArray[np.complex128]
+FloatArray = NDArray[np.float64]
+RootsAt = Callable[[FloatArray], list[ComplexArray]]
+
+#: |Im λ| below this (in units of ω_α) counts as a real root.
+OSCILLATORY = 1e-6
+#: Geometric ratio of the starting grid (roots scale with V̄ at high speed).
+GRID_RATIO = 1.1
+#: A root moving more than this fraction of max(|λ|, 0.1) between samples refines the step.
+FAST_MOTION = 0.1
+#: Steps are not refined below this fraction of V̄ (a change in the number of roots, e.g.
+#: a pair of real roots meeting, below COUNT_STEP).
+MIN_STEP = 1e-4
+COUNT_STEP = 1e-2
+#: Refinement passes and the most speeds of a sweep.
+MAX_PASSES = 14
+MAX_SPEEDS = 6000
+
+
+def initial_grid(low: float, high: float, steps: int = 0) -> FloatArray:
+    """``steps`` equal steps in [low, high] merged with a geometric grid of ratio ≤ GRID_RATIO."""
+    count = max(8, math.ceil(math.log(high / low) / math.log(GRID_RATIO)) + 1)
+    parts = [np.geomspace(low, high, count)]
+    if steps:
+        parts.append(np.linspace(low, high, steps))
+    return np.unique(np.concatenate(parts))
+
+
+def pad(sets: list[ComplexArray]) -> ComplexArray:
+    """Root sets as one array (ns, most roots), NaN-padded."""
+    width = max((s.size for s in sets), default=0)
+    out = np.full((len(sets), width), np.nan + 0j)
+    for i, s in enumerate(sets):
+        out[i, : s.size] = s
+    return out
+
+
+def _flags(speeds: FloatArray, padded: ComplexArray) -> NDArray[np.bool_]:
+    """Which steps to halve: a root moves fast, the root count changes, or an oscillatory
+    root is within half its step's motion of Re λ = 0 (it could cross and come back)."""
+    prev, cur = padded[:-1], padded[1:]
+    distance = np.abs(prev[:, :, None] - cur[:, None, :])
+    distance = np.where(np.isnan(distance), np.inf, distance)
+    to_cur = distance.min(axis=2)  # (ns-1, c): each earlier root to its nearest later one
+    nearest = distance.argmin(axis=2)
+    other = np.take_along_axis(cur, nearest, axis=1)
+    finite = np.isfinite(prev) & np.isfinite(to_cur)
+    scale = np.maximum(np.abs(np.where(finite, prev, 0.0)), 0.1)
+    oscillatory = finite & (prev.imag > OSCILLATORY) & (other.imag > OSCILLATORY)
+    moving = finite & (to_cur > FAST_MOTION * scale)
+    step = np.diff(speeds)
+    coarse = step > COUNT_STEP * speeds[1:]
+    # Real roots move fast near the folds where pairs of them meet: refined less finely.
+    fast = np.any(moving & oscillatory, axis=1) | (np.any(moving, axis=1) & coarse)
+    counts = np.isfinite(padded).sum(axis=1)
+    changed = (counts[:-1] != counts[1:]) & coarse
+    top = np.maximum(prev.real, other.real)
+    near = np.any(
+        oscillatory & (top < 0.0) & (top > -0.5 * to_cur) & (to_cur > 1e-3 * scale), axis=1
+    )
+    wide = step > MIN_STEP * speeds[1:]
+    return np.asarray((fast | changed | near) & wide)
+
+
+def adaptive(roots_at: RootsAt, grid: FloatArray) -> tuple[FloatArray, list[ComplexArray], bool]:
+    """Root sets on ``grid`` refined by halving flagged steps.
+
+    Returns
+    -------
+    speeds, sets, complete
+        ``complete`` is False if the refinement stopped at MAX_PASSES or MAX_SPEEDS with
+        steps still flagged.
+    """
+    speeds = np.asarray(grid, dtype=float)
+    sets = roots_at(speeds)
+    for _ in range(MAX_PASSES):
+        flagged = np.flatnonzero(_flags(speeds, pad(sets)))
+        if flagged.size == 0:
+            return speeds, sets, True
+        if speeds.size + flagged.size > MAX_SPEEDS:
+            return speeds, sets, False
+        new = 0.5 * (speeds[flagged] + speeds[flagged + 1])
+        new_sets = roots_at(new)
+        order = np.argsort(np.concatenate([speeds, new]), kind="stable")
+        merged = [*sets, *new_sets]
+        speeds = np.concatenate([speeds, new])[order]
+        sets = [merged[i] for i in order]
+    return speeds, sets, not _flags(speeds, pad(sets)).any()
+
+
+def assign(cost: FloatArray) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Least-total-cost pairing of rows with columns (rows ≤ columns or not).
+
+    When every row's cheapest column is distinct, that pairing is optimal (it attains the
+    lower bound Σ row minima) and is returned without SciPy; otherwise SciPy's
+    ``linear_sum_assignment``, imported here so that ``scipy.optimize`` (0.15 s) stays off
+    the start-up path.
+    """
+    rows, cols = cost.shape
+    if rows == 0 or cols == 0:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    if rows <= cols:
+        nearest = np.argmin(cost, axis=1)
+        if np.unique(nearest).size == rows:
+            return np.arange(rows), np.asarray(nearest)
+    else:  # the same bound over the columns
+        nearest = np.argmin(cost, axis=0)
+        if np.unique(nearest).size == cols:
+            order = np.argsort(nearest)
+            return np.asarray(nearest[order]), np.asarray(order)
+    from scipy.optimize import linear_sum_assignment
+
+    r, c = linear_sum_assignment(np.where(np.isfinite(cost), cost, 1e300))
+    return np.asarray(r, dtype=np.intp), np.asarray(c, dtype=np.intp)
+
+
+def track_sets(
+    speeds: FloatArray, sets: list[ComplexArray], seeds: ComplexArray | None = None
+) -> tuple[ComplexArray, list[tuple[int, int]]]:
+    """Columns that each follow one root across the speeds.
+
+    Each step pairs the continuing columns (their value linearly extrapolated from the last
+    two speeds) with the new roots by :func:`assign`; a root left over opens a new column, a
+    column left over ends (NaN onward). With ``seeds`` (e.g. the still-air roots), the first
+    speed's roots are paired with them, so column j is the seed j's root.
+
+    Returns
+    -------
+    eigenvalues : ndarray, shape (ns, n_columns), NaN where a column has no root
+    lost : list of (speed index, column)
+        Where a column ended before the last speed.
+    """
+    ns = len(sets)
+    first = sets[0] if ns else np.zeros(0, dtype=complex)
+    if seeds is not None and first.size:
+        r, c = assign(np.abs(np.asarray(seeds)[:, None] - first[None, :]))
+        order = list(c[np.argsort(r)])
+        order += [j for j in range(first.size) if j not in set(order)]
+        columns = [[first[j]] for j in order]
+    else:
+        columns = [[z] for z in first]
+    lost: list[tuple[int, int]] = []
+    for i in range(1, ns):
+        current = sets[i]
+        alive = [j for j, col in enumerate(columns) if len(col) == i and np.isfinite(col[-1])]
+        predicted = []
+        for j in alive:
+            col = columns[j]
+            if len(col) >= 2 and np.isfinite(col[-2]):
+                ratio = (speeds[i] - speeds[i - 1]) / (speeds[i - 1] - speeds[i - 2])
+                predicted.append(col[-1] + ratio * (col[-1] - col[-2]))
+            else:
+                predicted.append(col[-1])
+        cost = np.abs(np.asarray(predicted, dtype=complex)[:, None] - current[None, :])
+        r, c = assign(cost.reshape(len(alive), current.size))
+        taken = set()
+        for row, col in zip(r, c, strict=True):
+            columns[alive[int(row)]].append(current[int(col)])
+            taken.add(int(col))
+        for j, col in enumerate(columns):
+            if len(col) == i:
+                if np.isfinite(col[-1]) and j in alive:
+                    lost.append((i, j))
+                col.append(np.nan + 0j)
+        for k in range(current.size):
+            if k not in taken:
+                columns.append([np.nan + 0j] * i + [current[k]])
+    out = np.full((ns, len(columns)), np.nan + 0j)
+    for j, col in enumerate(columns):
+        out[: len(col), j] = col
+    return out, lost
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """A root crossing Re λ = 0.
+
+    Attributes
+    ----------
+    speed : float
+        V̄ of the crossing.
+    eigenvalue : complex
+        The root there (Re ≈ 0, Im > 0).
+    mode : int
+        Column of the root locus (for p-k: the still-air root index, ascending frequency).
+    direction : str
+        ``"destabilising"`` (Re goes from ≤ 0 to > 0 with V̄) or ``"re-stabilising"``.
+    """
+
+    speed: float
+    eigenvalue: complex
+    mode: int
+    direction: str
+
+    @property
+    def frequency_ratio(self) -> float:
+        return float(abs(self.eigenvalue.imag))
+
+
+def brackets(eigenvalues: ComplexArray) -> list[tuple[int, int, str]]:
+    """(step index i, column, direction) where an oscillatory column's Re changes sign
+    between speeds i and i + 1."""
+    a, b = eigenvalues[:-1], eigenvalues[1:]
+    ok = np.isfinite(a) & np.isfinite(b) & (a.imag > OSCILLATORY) & (b.imag > OSCILLATORY)
+    up = ok & (a.real <= 0.0) & (b.real > 0.0)
+    down = ok & (a.real > 0.0) & (b.real <= 0.0)
+    out = [(int(i), int(j), "destabilising") for i, j in np.argwhere(up)]
+    out += [(int(i), int(j), "re-stabilising") for i, j in np.argwhere(down)]
+    return sorted(out)

@@ -478,7 +478,7 @@ def pk_confirm(
             low, high = centre * (1 + offsets[a]), centre * (1 + offsets[b])
             solve = _continuation(system, low, high, found[a], found[b])
             try:
-                speed = find_root(lambda v: solve(v).real, low, high, tolerance * 0.1)
+                speed = find_root(lambda v, f=solve: f(v).real, low, high, tolerance * 0.1)
                 p = solve(speed)
             except ValueError:
                 return None

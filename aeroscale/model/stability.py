@@ -478,13 +478,17 @@ def pk_confirm(
             low, high = centre * (1 + offsets[a]), centre * (1 + offsets[b])
             solve = _continuation(system, low, high, found[a], found[b])
             try:
-                speed = find_root(lambda v, f=solve: f(v).real, low, high, tolerance * 0.1)
+                speed = find_root(_real_part(solve), low, high, tolerance * 0.1)
                 p = solve(speed)
             except ValueError:
                 return None
             column = _nearest_column(locus, speed, p)
             return FlutterPoint(speed, abs(p.imag), p, pk_mode_shape(system, speed, p), column)
     return None
+
+
+def _real_part(solve: Callable[[float], complex]) -> Callable[[float], float]:
+    return lambda v: solve(v).real
 
 
 def _continuation(

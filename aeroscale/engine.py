@@ -71,7 +71,7 @@ class Aeroelastic:
 
     def __post_init__(self) -> None:
         self._rfa: dict[float, RationalApproximation] = {}
-        self._interpolants: dict[tuple[float, float], st.LoadsInterpolant] = {}
+        self._interpolants: dict[tuple[float, float, float, int], st.LoadsInterpolant] = {}
 
     def loads(self, mach: float) -> Callable[[FloatArray], ComplexArray]:
         geometry = self.section.geometry
@@ -96,10 +96,12 @@ class Aeroelastic:
     def steady_loads(self, mach: float) -> FloatArray:
         return np.asarray(self.loads(mach)(np.zeros(1))[0].real)
 
-    def interpolant(self, mach: float, k_max: float) -> st.LoadsInterpolant:
-        key = (mach, k_max)
+    def interpolant(
+        self, mach: float, k_max: float, k_min: float = 0.0, points: int = st.POINTS
+    ) -> st.LoadsInterpolant:
+        key = (mach, k_max, k_min, points)
         if key not in self._interpolants:
-            self._interpolants[key] = st.LoadsInterpolant(self.loads(mach), k_max)
+            self._interpolants[key] = st.LoadsInterpolant(self.loads(mach), k_max, points, k_min)
         return self._interpolants[key]
 
 
@@ -203,6 +205,32 @@ def stability_at(
                 f"confirm (p-k: {found}); the RFA misfits Q by up to {misfit:.1%}"
             )
     return StabilityAt(locus, tuple(crossings), tuple(notes))
+
+
+#: Following a p-k flutter point to a nearby Mach number: its loads table spans
+#: k_F/LOCAL_SPAN … k_F·LOCAL_SPAN with LOCAL_POINTS points.
+LOCAL_SPAN = 2.0
+LOCAL_POINTS = 24
+
+
+def follow_flutter(
+    system: Aeroelastic, mach: float, previous: st.FlutterPoint, tolerance: float
+) -> st.FlutterPoint | None:
+    """The p-k flutter point at ``mach`` continuing ``previous`` (found at a nearby Mach
+    number), from a small loads table around its k; ``None`` if it cannot be followed.
+
+    Used between the matched-point iterations; the final Mach number always gets the full
+    search (:func:`stability_at`), which checks the followed point.
+    """
+    from aeroscale.model import pk
+
+    k = previous.reduced_frequency
+    low, high = k / LOCAL_SPAN, k * LOCAL_SPAN
+    q = system.interpolant(mach, high, low, LOCAL_POINTS)
+    point = st.pk_confirm(pk.PkSystem.build(system.section, q), previous, None, tolerance)
+    if point is None or not low < point.reduced_frequency < high:
+        return None
+    return point
 
 
 def flutter_at(
@@ -311,14 +339,33 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
 
     # Flutter
     if matched and mach_dependent:
+        followed: list[st.FlutterPoint] = []
+        follow = [method == "pk"]
 
         def flutter_speed(mach: float) -> float | None:
-            point = analyse(mach).flutter
+            point = None
+            if follow[0] and followed:
+                point = follow_flutter(system, mach, followed[-1], tolerance)
+            if point is None:
+                point = analyse(mach).flutter
+            if point is not None:
+                followed.append(point)
             return point.speed if point is not None else None
 
         flutter_mach, found, iterations, converged, reason = _match(flutter_speed, scales.mach)
         result = analyse(flutter_mach)
         point = result.flutter if found is not None else None
+        if (
+            follow[0]
+            and found is not None
+            and (point is None or abs(point.speed - found) > tolerance)
+        ):
+            # The followed point is not the full search's first crossing: match again with
+            # the full search at every step.
+            follow[0] = False
+            flutter_mach, found, iterations, converged, reason = _match(flutter_speed, scales.mach)
+            result = analyse(flutter_mach)
+            point = result.flutter if found is not None else None
         if reason:
             notes.append(f"flutter: {reason}")
     else:

@@ -12,7 +12,15 @@ from tests.conftest import CASES
 
 @pytest.fixture(scope="module")
 def full_scale_results():
-    return run(load_case(CASES / "presente2001" / "full_scale.toml"))
+    case = load_case(CASES / "presente2001" / "full_scale.toml")
+    aero = case.providers["aerodynamics"].instance
+    aero.settings = aero.settings.model_copy(update={"convergence_study": True})
+    return run(case)
+
+
+def test_convergence_study_is_opt_in():
+    case = load_case(CASES / "presente2001" / "full_scale.toml")
+    assert "convergence" not in run(case).extras
 
 
 def test_dlm_is_compared_with_theodorsen(full_scale_results):

@@ -300,11 +300,12 @@ def _brackets(
 def root_near(
     system: PkSystem, speed: float, guess: complex, xtol: float = 1e-13
 ) -> complex | None:
-    """The p-k root at ``speed`` continuing ``guess`` (a root at a nearby speed), or ``None``.
+    """The p-k root at ``speed`` nearest ``guess`` (a root at a nearby speed), or ``None``.
 
-    The rank j of the frozen-k eigenvalue nearest ``guess`` at ω = Im(guess) names the branch;
-    the nearest sign change of f_j around ω is bracketed on a small grid (widened up to a
-    factor 4) and refined by false position.
+    Every zero of every rank's f_j on a small ω grid around Im(guess) (widened up to a factor
+    e³ either way until one is found) is refined, and the one nearest ``guess`` returned:
+    where two branches' frequencies cross, the rank functions swap branches, so the zero of
+    one rank need not be the branch sought.
     """
     n = system.dof
     v = float(speed)
@@ -313,30 +314,20 @@ def root_near(
         real = at_rest[np.abs(at_rest.imag) <= OSCILLATORY]
         return complex(real[np.argmin(np.abs(real - guess))].real) if real.size else None
     w0 = float(guess.imag)
-    here = system.frozen(np.array([v]), np.array([w0]))[0, n:]
-    rank = int(np.argmin(np.abs(here - guess)))
+    t = np.linspace(-1.0, 1.0, 9)
     for spread in (0.05, 0.3, 1.0, 3.0):
-        t = np.linspace(-1.0, 1.0, 9)
         w = w0 * np.exp(spread * t)
-        roots = system.frozen(np.full(w.size, v), w)[:, n + rank]
-        f = roots.imag - w
-        cells = np.flatnonzero((f[:-1] > 0.0) != (f[1:] > 0.0))
-        if cells.size:
-            c = int(cells[np.argmin(np.abs(w[cells] - w0))])
+        f = system.frozen(np.full(w.size, v), w)[:, n:].imag - w[:, None]  # (9, n)
+        cells, ranks = np.nonzero((f[:-1] > 0.0) != (f[1:] > 0.0))
+        if cells.size == 0:
+            continue
 
-            def evaluate(
-                idx: NDArray[np.intp], x: FloatArray
-            ) -> tuple[FloatArray, ComplexArray]:
-                root = system.ranked(np.full(x.size, v), x, np.full(x.size, rank))
-                return np.asarray(root.imag - x), root
+        def evaluate(idx: NDArray[np.intp], x: FloatArray) -> tuple[FloatArray, ComplexArray]:
+            root = system.ranked(np.full(x.size, v), x, ranks[idx])
+            return np.asarray(root.imag - x), root
 
-            _, found = _illinois(
-                evaluate,
-                w[[c]],
-                w[[c + 1]],
-                f[[c]],
-                f[[c + 1]],
-                xtol,
-            )
-            return complex(found[0])
+        _, found = _illinois(
+            evaluate, w[cells], w[cells + 1], f[cells, ranks], f[cells + 1, ranks], xtol
+        )
+        return complex(found[np.argmin(np.abs(found - guess))])
     return None

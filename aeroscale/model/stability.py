@@ -34,6 +34,8 @@ LoadsFunction = Callable[[FloatArray], ComplexArray]
 
 #: |Im λ| below this (in units of ω_α) counts as a real root.
 OSCILLATORY = 1e-6
+#: Points of the p-k loads table (LoadsInterpolant).
+POINTS = 160
 
 
 @dataclass(frozen=True)
@@ -326,16 +328,27 @@ def divergence(
 
 
 class LoadsInterpolant:
-    """Q(k) on a dense grid, interpolated by natural cubic splines in k (for the p-k method).
+    """Q(k) on a grid, interpolated by not-a-knot cubic splines in k (for the p-k method).
 
-    The grid is geometric from 10⁻³ to ``k_max`` plus k = 0, so the k log k behaviour of the
-    circulatory loads near zero is resolved; beyond ``k_max`` the end value is held. The
-    spline is solved here (a tridiagonal system, ``scipy.linalg.solve_banded``) rather than
-    by ``scipy.interpolate``, whose import alone costs 0.3 s of every p-k run.
+    The grid is k = 0, four points from 10⁻⁵ and a geometric grid from 10⁻³ to ``k_max``: the
+    k log k behaviour of the circulatory loads near zero is resolved.
+    Beyond ``k_max`` the end value is held. The spline's second derivatives are solved here
+    (one small dense system) rather than by ``scipy.interpolate``, whose import alone costs
+    0.3 s of every p-k run. The ends are not-a-knot, as ``CubicSpline`` defaults to: a
+    natural end would force Q″ = 0 where Q ≈ −k²C₂ has Q″ = −2C₂ (5·10⁻³ relative error
+    near k_max, tests/test_stability.py).
     """
 
-    def __init__(self, loads: LoadsFunction, k_max: float, points: int = 160):
-        grid = np.concatenate([[0.0], np.geomspace(1e-3, k_max, points - 1)])
+    def __init__(
+        self, loads: LoadsFunction, k_max: float, points: int = POINTS, k_min: float = 0.0
+    ):
+        if k_min > 0.0:  # a local table, geometric over [k_min, k_max]
+            grid = np.geomspace(k_min, k_max, points)
+        else:
+            grid = np.concatenate(
+                [[0.0], np.geomspace(1e-5, 1e-3, 5)[:-1], np.geomspace(1e-3, k_max, points - 5)]
+            )
+        self.k_min = float(grid[0])
         table = np.asarray(loads(grid), dtype=complex)
         self.k_max = float(k_max)
         self.grid = grid
@@ -343,20 +356,24 @@ class LoadsInterpolant:
         m = grid.size
         y = table.reshape(m, -1)
         h = np.diff(grid)
+        # Second derivatives s_i: continuity of the slope at the interior knots; continuity
+        # of the third derivative at the second and the second-to-last knots (not-a-knot).
+        matrix = np.zeros((m, m))
         rhs = np.zeros_like(y)
+        i = np.arange(1, m - 1)
+        matrix[i, i - 1] = h[:-1]
+        matrix[i, i] = 2.0 * (h[:-1] + h[1:])
+        matrix[i, i + 1] = h[1:]
         rhs[1:-1] = 6.0 * ((y[2:] - y[1:-1]) / h[1:, None] - (y[1:-1] - y[:-2]) / h[:-1, None])
-        banded = np.zeros((3, m))
-        banded[1] = 1.0
-        banded[1, 1:-1] = 2.0 * (h[:-1] + h[1:])
-        banded[0, 2:] = h[1:]
-        banded[2, :-2] = h[:-1]
-        self._second = scipy.linalg.solve_banded((1, 1), banded, rhs)
+        matrix[0, :3] = [h[1], -(h[0] + h[1]), h[0]]
+        matrix[-1, -3:] = [h[-1], -(h[-2] + h[-1]), h[-2]]
+        self._second = np.linalg.solve(matrix, rhs)
         self._h = h
         self._values = y
 
     def __call__(self, k: float | FloatArray) -> ComplexArray:
         """Q at k (scalar: shape (n, n); array: shape (nk, n, n))."""
-        kk = np.clip(np.asarray(k, dtype=float), 0.0, self.k_max)
+        kk = np.clip(np.asarray(k, dtype=float), self.k_min, self.k_max)
         scalar = kk.ndim == 0
         kk = np.atleast_1d(kk)
         i = np.clip(np.searchsorted(self.grid, kk, side="right") - 1, 0, self.grid.size - 2)
@@ -447,13 +464,17 @@ def pk_mode_shape(system: pk.PkSystem, speed: float, p: complex) -> ComplexArray
 
 
 def pk_confirm(
-    system: pk.PkSystem, point: FlutterPoint, locus: RootLocus, tolerance: float = 1e-6
+    system: pk.PkSystem,
+    point: FlutterPoint,
+    locus: RootLocus | None = None,
+    tolerance: float = 1e-6,
 ) -> FlutterPoint | None:
     """Look for a p-k crossing near a p-method one (``point``), continuing its root.
 
     The p-k root continuing the p-method root is followed over V̄_p·(1 ± 20%) from V̄_p
     outward; the first sign change of its real part is refined. Returns ``None`` if the
-    root is lost or does not cross there.
+    root is lost or does not cross there. (Also used to follow a p-k flutter point to a
+    nearby Mach number; the mode is then ``point.mode``, or the nearest ``locus`` column.)
     """
     centre = point.speed
     offsets = np.linspace(-0.2, 0.2, 17)
@@ -482,7 +503,7 @@ def pk_confirm(
                 p = solve(speed)
             except ValueError:
                 return None
-            column = _nearest_column(locus, speed, p)
+            column = point.mode if locus is None else _nearest_column(locus, speed, p)
             return FlutterPoint(speed, abs(p.imag), p, pk_mode_shape(system, speed, p), column)
     return None
 

@@ -25,6 +25,8 @@ OSCILLATORY = 1e-6
 GRID_RATIO = 1.1
 #: A root moving more than this fraction of max(|λ|, 0.1) between samples refines the step.
 FAST_MOTION = 0.1
+#: A root moving more than this fraction of its distance to the nearest other root refines.
+SEPARATION = 1.0 / 3.0
 #: Steps are not refined below this fraction of V̄ (a change in the number of roots, e.g.
 #: a pair of real roots meeting, below COUNT_STEP).
 MIN_STEP = 1e-4
@@ -53,8 +55,9 @@ def pad(sets: list[ComplexArray]) -> ComplexArray:
 
 
 def _flags(speeds: FloatArray, padded: ComplexArray) -> NDArray[np.bool_]:
-    """Which steps to halve: a root moves fast, the root count changes, or an oscillatory
-    root is within half its step's motion of Re λ = 0 (it could cross and come back)."""
+    """Which steps to halve: a root moves fast or by more than a third of its distance to
+    its nearest neighbour, the root count changes, or an oscillatory root is within half
+    its step's motion of Re λ = 0 (it could cross and come back)."""
     prev, cur = padded[:-1], padded[1:]
     distance = np.abs(prev[:, :, None] - cur[:, None, :])
     distance = np.where(np.isnan(distance), np.inf, distance)
@@ -75,8 +78,14 @@ def _flags(speeds: FloatArray, padded: ComplexArray) -> NDArray[np.bool_]:
     near = np.any(
         oscillatory & (top < 0.0) & (top > -0.5 * to_cur) & (to_cur > 1e-3 * scale), axis=1
     )
+    # Pairing is unambiguous while a root moves less than a third of its distance to the
+    # nearest other root of its own speed (else two roots could swap, or two trackers take
+    # one root): refine where it moves more.
+    own = np.abs(prev[:, :, None] - prev[:, None, :])
+    own = np.where(np.isnan(own) | (own == 0.0), np.inf, own)
+    crowded = np.any(oscillatory & (to_cur > SEPARATION * own.min(axis=2)), axis=1)
     wide = step > MIN_STEP * speeds[1:]
-    return np.asarray((fast | changed | near) & wide)
+    return np.asarray((fast | changed | near | crowded) & wide)
 
 
 def adaptive(roots_at: RootsAt, grid: FloatArray) -> tuple[FloatArray, list[ComplexArray], bool]:

@@ -89,6 +89,14 @@ class DoubletLatticeSettings(Settings):
             "of the coarsest lattice; near M = 1 the lattice is refined to keep it."
         ),
     )
+    convergence_study: bool = setting(
+        False,
+        description=(
+            "Add the panel-convergence study at the flutter k to the results' extras (and the "
+            "recording): lattices N₀, 2N₀, 4N₀ with 1–3 Richardson levels against 8N₀. Off by "
+            "default: it costs more than the analysis itself."
+        ),
+    )
     max_panels: int = setting(
         2560,
         ge=16,
@@ -500,8 +508,10 @@ class DoubletLatticeAerodynamics(AerodynamicsProvider):
         -------
         dict
             ``panels`` (3,), ``error_levels_<j>`` (3,) for j = 1, 2, 3, ``reduced_frequencies``
-            and ``mach``.
+            and ``mach``; empty unless the ``convergence_study`` setting is on.
         """
+        if not self.settings.convergence_study:
+            return {}
         k = _validate_frequencies(reduced_frequencies)
         base = plan_lattices(k[[0]], _validate_mach(mach), geometry.hinge, self.settings)
         coarsest = base[0].panels[0]
@@ -516,7 +526,11 @@ class DoubletLatticeAerodynamics(AerodynamicsProvider):
 
         def table(count: int, levels: int) -> ComplexArray:
             settings = variant.model_copy(
-                update={"panels": int(count), "richardson_levels": levels}
+                update={
+                    "panels": int(count),
+                    "richardson_levels": levels,
+                    "convergence_study": False,
+                }
             )
             a, c = float(geometry.elastic_axis), geometry.hinge
             return _cached_table(float(mach), np.ascontiguousarray(k).tobytes(), a, c, settings)

@@ -322,7 +322,9 @@ def root_near(
         if cells.size == 0:
             continue
 
-        def evaluate(idx: NDArray[np.intp], x: FloatArray) -> tuple[FloatArray, ComplexArray]:
+        def evaluate(
+            idx: NDArray[np.intp], x: FloatArray, ranks: NDArray[np.intp] = ranks
+        ) -> tuple[FloatArray, ComplexArray]:
             root = system.ranked(np.full(x.size, v), x, ranks[idx])
             return np.asarray(root.imag - x), root
 

@@ -187,7 +187,7 @@ def stability_at(
             "flutter: the p-k sweep stopped refining its speed steps before every root was "
             "resolved; check the root locus"
         )
-    p_locus = st.p_sweep(model, start, high)
+    p_locus = st.p_sweep(model, start, high, upper=True)
     p_first = st.first_flutter(st.p_crossings(model, p_locus, tolerance))
     pk_first = st.first_flutter(crossings)
     misfit = max(float(np.max(system.rfa(mach).fit_error)), 1e-3)
@@ -337,6 +337,11 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
     def analyse(mach: float) -> StabilityAt:
         return stability_at(system, mach, (low, high), method, tolerance, steps)
 
+    def analyse_p(mach: float) -> StabilityAt:
+        model = system.model(mach)
+        locus = st.p_sweep(model, low, high, upper=True)
+        return StabilityAt(locus, tuple(st.p_crossings(model, locus, tolerance)))
+
     # Flutter
     if matched and mach_dependent:
         followed: list[st.FlutterPoint] = []
@@ -344,8 +349,11 @@ def open_loop(case: Case, system: Aeroelastic | None = None) -> OpenLoop:
 
         def flutter_speed(mach: float) -> float | None:
             point = None
-            if follow[0] and followed:
-                point = follow_flutter(system, mach, followed[-1], tolerance)
+            if follow[0]:
+                # Follow the last point, or start from the p method's (cheap) flutter point.
+                seed = followed[-1] if followed else analyse_p(mach).flutter
+                if seed is not None:
+                    point = follow_flutter(system, mach, seed, tolerance)
             if point is None:
                 point = analyse(mach).flutter
             if point is not None:

@@ -34,8 +34,9 @@ LoadsFunction = Callable[[FloatArray], ComplexArray]
 
 #: |Im λ| below this (in units of ω_α) counts as a real root.
 OSCILLATORY = 1e-6
-#: Points of the p-k loads table (LoadsInterpolant).
+#: Points of the p-k loads table (LoadsInterpolant), and where it turns sparser.
 POINTS = 160
+K_DENSE = 2.0
 
 
 @dataclass(frozen=True)
@@ -185,18 +186,27 @@ def p_root_locus(model: AeroelasticModel, speeds: FloatArray) -> RootLocus:
     return RootLocus(speeds, eigenvalues, "p")
 
 
-def _p_roots(model: AeroelasticModel) -> sweep.RootsAt:
+def _p_roots(model: AeroelasticModel, upper: bool = False) -> sweep.RootsAt:
     def roots(speeds: FloatArray) -> list[ComplexArray]:
         values = np.linalg.eigvals(model.system_matrices(speeds)).astype(complex)
+        if upper:
+            return [v[v.imag > OSCILLATORY] for v in values]
         return list(values)
 
     return roots
 
 
-def p_sweep(model: AeroelasticModel, low: float, high: float, steps: int = 0) -> RootLocus:
+def p_sweep(
+    model: AeroelasticModel, low: float, high: float, steps: int = 0, upper: bool = False
+) -> RootLocus:
     """Root locus of A(V̄) on an adaptive grid over [low, high] (``steps`` equal steps merged
-    with a geometric grid, then refined where roots move fast or near Re λ = 0)."""
-    speeds, sets, _ = sweep.adaptive(_p_roots(model), sweep.initial_grid(low, high, steps))
+    with a geometric grid, then refined where roots move fast or near Re λ = 0).
+
+    ``upper``: only the oscillatory roots of the upper half-plane (enough for crossings, and
+    free of the repeated real lag roots that make the pairing contested).
+    """
+    roots = _p_roots(model, upper)
+    speeds, sets, _ = sweep.adaptive(roots, sweep.initial_grid(low, high, steps))
     first = sets[0]
     sets[0] = first[np.lexsort((first.real, -np.abs(first.imag)))]
     eigenvalues, _ = sweep.track_sets(speeds, sets)
@@ -345,9 +355,7 @@ class LoadsInterpolant:
         if k_min > 0.0:  # a local table, geometric over [k_min, k_max]
             grid = np.geomspace(k_min, k_max, points)
         else:
-            grid = np.concatenate(
-                [[0.0], np.geomspace(1e-5, 1e-3, 5)[:-1], np.geomspace(1e-3, k_max, points - 5)]
-            )
+            grid = _table_grid(k_max, points)
         self.k_min = float(grid[0])
         table = np.asarray(loads(grid), dtype=complex)
         self.k_max = float(k_max)
@@ -385,6 +393,22 @@ class LoadsInterpolant:
         shape = self.table.shape[1:]
         result = out.reshape(kk.size, *shape)
         return np.asarray(result[0] if scalar else result)
+
+
+def _table_grid(k_max: float, points: int) -> FloatArray:
+    """k = 0, four points in [10⁻⁵, 10⁻³), then geometric to K_DENSE and (a third as dense
+    per decade, where the loads are smooth and, for a lattice, costly) on to ``k_max``."""
+    low = [0.0, *np.geomspace(1e-5, 1e-3, 5)[:-1]]
+    dense_top = min(K_DENSE, k_max)
+    decades = np.log10(dense_top / 1e-3) + np.log10(k_max / dense_top) / 3.0
+    per_decade = (points - len(low)) / decades
+    n_dense = points - len(low)
+    if k_max > dense_top:
+        n_dense = max(2, min(n_dense - 1, round(per_decade * np.log10(dense_top / 1e-3)) + 1))
+    dense = np.geomspace(1e-3, dense_top, n_dense)
+    n_sparse = points - len(low) - n_dense
+    sparse = np.geomspace(dense_top, k_max, n_sparse + 1)[1:] if k_max > dense_top else []
+    return np.concatenate([low, dense, sparse])
 
 
 def _pk_system(

@@ -140,6 +140,31 @@ def assign(cost: FloatArray) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     return np.asarray(r, dtype=np.intp), np.asarray(c, dtype=np.intp)
 
 
+def pair(
+    predicted: ComplexArray, current: ComplexArray
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """:func:`assign` on the distances, with real roots matched apart when they would make
+    it contested: on a line, pairing in sorted order is optimal for |x − y| (a crossing pair
+    of matches never costs less than the uncrossed one), and repeated real roots (the RFA's
+    lag roots −V̄γ_l, one per DOF) are exactly what contests the nearest-root pairing."""
+    cost = np.abs(predicted[:, None] - current[None, :])
+    rows, cols = cost.shape
+    if rows <= cols:
+        nearest = np.argmin(cost, axis=1) if rows and cols else np.zeros(0, dtype=np.intp)
+        if np.unique(nearest).size == rows:
+            return np.arange(rows), np.asarray(nearest)
+    real_p = np.flatnonzero(np.abs(predicted.imag) <= OSCILLATORY)
+    real_c = np.flatnonzero(np.abs(current.imag) <= OSCILLATORY)
+    if real_p.size and real_p.size == real_c.size:
+        order_p = real_p[np.argsort(predicted[real_p].real)]
+        order_c = real_c[np.argsort(current[real_c].real)]
+        rest_p = np.setdiff1d(np.arange(rows), real_p)
+        rest_c = np.setdiff1d(np.arange(cols), real_c)
+        r, c = assign(cost[np.ix_(rest_p, rest_c)])
+        return np.concatenate([order_p, rest_p[r]]), np.concatenate([order_c, rest_c[c]])
+    return assign(cost)
+
+
 def track_sets(
     speeds: FloatArray, sets: list[ComplexArray], seeds: ComplexArray | None = None
 ) -> tuple[ComplexArray, list[tuple[int, int]]]:
@@ -177,8 +202,7 @@ def track_sets(
                 predicted.append(col[-1] + ratio * (col[-1] - col[-2]))
             else:
                 predicted.append(col[-1])
-        cost = np.abs(np.asarray(predicted, dtype=complex)[:, None] - current[None, :])
-        r, c = assign(cost.reshape(len(alive), current.size))
+        r, c = pair(np.asarray(predicted, dtype=complex).reshape(len(alive)), current)
         taken = set()
         for row, col in zip(r, c, strict=True):
             columns[alive[int(row)]].append(current[int(col)])

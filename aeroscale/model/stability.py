@@ -407,7 +407,7 @@ def _table_grid(k_max: float, points: int) -> FloatArray:
         n_dense = max(2, min(n_dense - 1, round(per_decade * np.log10(dense_top / 1e-3)) + 1))
     dense = np.geomspace(1e-3, dense_top, n_dense)
     n_sparse = points - len(low) - n_dense
-    sparse = np.geomspace(dense_top, k_max, n_sparse + 1)[1:] if k_max > dense_top else []
+    sparse = np.geomspace(dense_top, k_max, n_sparse + 1)[1:] if k_max > dense_top else np.zeros(0)
     return np.concatenate([low, dense, sparse])
 
 

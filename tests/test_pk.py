@@ -1,0 +1,208 @@
+"""The p-k search: every root at every speed, regression cases of the failure modes of
+issue 9, independence of the sweep, every crossing, the p cross-check and validity notes."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from aeroscale.case.load import load_case
+from aeroscale.engine import Aeroelastic, open_loop, stability_at
+from aeroscale.model import pk, sweep
+from aeroscale.model import stability as st
+from aeroscale_aero.theodorsen import TheodorsenAerodynamics, theodorsen_loads, theodorsen_matrices
+from aeroscale_approx.roger import RogerApproximation
+from tests._flutter_reference import k_method_neutral_points, section
+from tests.conftest import CASES
+
+
+def _with(case, **stability):
+    return dataclasses.replace(case, stability=case.stability.model_copy(update=stability))
+
+
+def _theodorsen_problem(s):
+    loads = st.LoadsInterpolant(
+        lambda k: theodorsen_loads(k, s.elastic_axis, s.geometry.hinge), 12.0
+    )
+    c2 = theodorsen_matrices(s.elastic_axis, s.geometry.hinge).mass
+    return pk.PkSystem.build(s, loads, c2), loads
+
+
+def _pk_first(s, high=6.0):
+    problem, loads = _theodorsen_problem(s)
+    start = 1.2 * float(problem.still_air.imag.max()) / 12.0
+    locus, complete, _ = st.pk_sweep(problem, start, high)
+    assert complete
+    first = st.first_flutter(st.pk_crossings(problem, locus))
+    reference = [p for p in k_method_neutral_points(s, loads) if start < p[0] < high]
+    return first, reference
+
+
+# Regression cases, found by comparing the previous p-k search (tracking from the in-vacuo
+# modes with successive substitution on k) with the k method over random sections (ζ = 0,
+# where the k method is exact). The previous search missed the flutter of the first two
+# (low μ: the apparent mass puts the still-air roots far below the in-vacuo ones, two
+# trackers converged onto one root, the flutter mode was never followed), and reported the
+# flutter of another mode at 2.158 for the third. The fourth is a near-coalescence: two
+# branches' frequencies cross at the flutter point, so the branch of a rank function changes
+# there; an earlier version of this search refined onto that jump (2.19060 instead of
+# 2.18931).
+REGRESSIONS = {
+    "low-mu-2.82": section(2.8204011782772014, 0.040226065199470806, 0.31413596729020926,
+                           0.16734207013383462, 1.0759349048527687),
+    "low-mu-2.28": section(2.2758183723976546, 0.2345657928641619, 0.2446446314780506,
+                           0.14271628937161993, 0.6046697947701012),
+    "missed-low-speed-flap": section(
+        68.66849122285791, -0.04422468171257821, 0.05818398150437076, 0.15858873669656862,
+        0.70755913643399, 0.0,
+        (0.6, 0.002787770978952317, 0.03387072673501164, 2.0041210756157444),
+    ),
+    "coalescence-branch-swap": section(20.63993283151527, -0.2364527097025398,
+                                       0.37465726266094035, 0.25391437801862293,
+                                       0.2007094805378597),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", sorted(REGRESSIONS))
+def test_regressions_agree_with_the_k_method(name):
+    first, reference = _pk_first(REGRESSIONS[name])
+    assert reference, "the k method finds a neutral point in range"
+    assert first is not None
+    # Both solve the same equation with the same interpolated loads: agreement to the
+    # refinement tolerance (10⁻⁷ in V̄) and the ω tolerance of the root solves.
+    assert first.speed == pytest.approx(reference[0][0], rel=1e-6)
+    assert first.frequency_ratio == pytest.approx(reference[0][1], rel=1e-6)
+
+
+def test_every_root_is_a_fixed_point_near_coalescence():
+    # Where two frozen-k eigenvalues nearly coalesce |d Im λ/dk|/V̄ exceeds 1 and
+    # successive substitution on k oscillates; the bracketing solve does not care.
+    s = REGRESSIONS["coalescence-branch-swap"]
+    problem, _ = _theodorsen_problem(s)
+    speeds = np.linspace(2.1, 2.3, 9)
+    for speed, roots in zip(speeds, pk.roots_at(problem, speeds), strict=True):
+        oscillatory = roots[roots.imag > pk.OSCILLATORY]
+        assert oscillatory.size == s.dof
+        frozen = problem.frozen(np.full(oscillatory.size, speed), oscillatory.imag)
+        for root, values in zip(oscillatory, frozen, strict=True):
+            # The root is an eigenvalue of the frozen problem at its own k (to 10⁻⁸).
+            assert np.min(np.abs(values - root)) < 1e-8 * max(1.0, abs(root))
+
+
+def test_seeds_are_the_still_air_roots():
+    # At μ = 2.82 the apparent mass lowers the roots a long way below the in-vacuo ones;
+    # p-k roots tend to the still-air roots as V̄ → 0.
+    s = REGRESSIONS["low-mu-2.82"]
+    c2 = theodorsen_matrices(s.elastic_axis, None).mass
+    still = pk.still_air_roots(s, c2).imag
+    in_vacuo = pk.still_air_roots(s, None).imag
+    assert still[1] < 0.7 * in_vacuo[1]  # 1.37 against 2.16
+    exact = pk.PkSystem.build(s, lambda k: theodorsen_loads(k, s.elastic_axis, None), c2)
+    roots = pk.roots_at(exact, np.array([0.005]))[0]
+    oscillatory = np.sort(roots[roots.imag > 0].imag)
+    # At V̄ = 0.005 the circulatory loads are O(V̄): frequencies within 2 % of still air.
+    np.testing.assert_allclose(oscillatory, still, rtol=0.02)
+
+
+@pytest.fixture(scope="module")
+def incompressible_pk():
+    case = load_case(CASES / "presente2001" / "incompressible.toml")
+    return _with(case, method="pk")
+
+
+@pytest.mark.parametrize("top", [200.0, 1000.0, 1e6])
+def test_wide_speed_ranges_find_the_same_flutter(incompressible_pk, top):
+    # Issue 9, failure mode 3: [0.1, 200] gave 2.6573 at 0 Hz, [0.1, 1000] the divergence
+    # speed, [0.1, 1e6] nothing.
+    reference = open_loop(incompressible_pk).flutter
+    wide = open_loop(_with(incompressible_pk, speeds=[0.1, top]))
+    assert wide.flutter is not None
+    assert abs(wide.flutter.speed - reference.speed) < 1e-6
+    assert wide.flutter.flutter.frequency_ratio == pytest.approx(0.5682, abs=1e-4)
+    assert any("far beyond where the theodorsen aerodynamics hold" in n for n in wide.notes)
+
+
+@pytest.mark.parametrize("method", ["p", "pk"])
+def test_flutter_does_not_depend_on_speeds_or_steps(incompressible_pk, method):
+    case = _with(incompressible_pk, method=method)
+    base = open_loop(case).flutter.speed
+    for update in ({"speeds": [0.1, 1000.0]}, {"steps": 50}, {"steps": 5000}):
+        assert abs(open_loop(_with(case, **update)).flutter.speed - base) < 1e-6, update
+
+
+def test_crossings_list_every_crossing(incompressible_pk):
+    result = open_loop(_with(incompressible_pk, speeds=[0.1, 1000.0]))
+    crossings = result.crossings
+    assert [c.direction for c in crossings] == ["destabilising", "re-stabilising"]
+    assert crossings[0] is result.flutter.flutter or crossings[0] == result.flutter.flutter
+    case = _with(incompressible_pk, speeds=[0.1, 1000.0])
+    document = open_loop(case)
+    from aeroscale.results import OpenLoop
+
+    assert isinstance(document, OpenLoop)
+    rows = document.crossings_json(case.scales)
+    assert {"speed", "frequency_ratio", "mach", "mode", "direction"} <= set(rows[0])
+    assert rows[0]["mach"] == pytest.approx(case.scales.mach(rows[0]["speed"]))
+    # The hump re-stabilises far above the flutter speed (V̄ ≈ 776), same mode.
+    assert rows[1]["mode"] == rows[0]["mode"] and rows[1]["speed"] > 700
+
+
+def test_p_method_lists_crossings_too(incompressible_case):
+    result = open_loop(_with(incompressible_case, speeds=[0.1, 1000.0]))
+    assert [c.direction for c in result.crossings][:2] == ["destabilising", "re-stabilising"]
+
+
+def test_incompressible_flutter_above_m03_is_noted(incompressible_case):
+    notes = open_loop(incompressible_case).notes
+    note = next(n for n in notes if n.startswith("flutter at flight M"))
+    assert "M = 0.705" in note and "ΔM = 0.405" in note
+
+
+def _textbook_system():
+    case = load_case(CASES / "textbook" / "hodges_pierce.toml")
+    approx = RogerApproximation()
+    return case, Aeroelastic(case.section, TheodorsenAerodynamics(), approx)
+
+
+def test_a_crossing_the_pk_search_misses_is_resolved_locally(monkeypatch):
+    case, system = _textbook_system()
+    honest = stability_at(system, 0.0, (0.2, 4.0), "pk", 1e-6)
+    monkeypatch.setattr(st, "pk_crossings", lambda *a, **k: [])
+    recovered = stability_at(system, 0.0, (0.2, 4.0), "pk", 1e-6)
+    assert recovered.flutter is not None and not recovered.notes
+    assert abs(recovered.flutter.speed - honest.flutter.speed) < 1e-6
+
+
+def test_an_unresolved_p_flutter_is_noted(monkeypatch):
+    _, system = _textbook_system()
+    monkeypatch.setattr(st, "pk_crossings", lambda *a, **k: [])
+    monkeypatch.setattr(st, "pk_confirm", lambda *a, **k: None)
+    result = stability_at(system, 0.0, (0.2, 4.0), "pk", 1e-6)
+    assert result.flutter is None
+    assert any("the p method (RFA) finds flutter" in n for n in result.notes)
+
+
+def test_loads_spline_is_accurate():
+    loads = lambda k: theodorsen_loads(k, -0.2, 0.8)  # noqa: E731
+    spline = st.LoadsInterpolant(loads, 9.6)
+    k = np.geomspace(0.05, 2.0, 500)
+    exact = loads(k)
+    floor = 0.01 * np.abs(exact).max(axis=0)
+    error = np.abs(spline(k) - exact) / np.maximum(np.abs(exact), floor)
+    # 160 points, ~40 per decade below k = 2: 3.5·10⁻⁷ measured; a flutter speed moves by
+    # about half the relative load error.
+    assert error.max() < 1e-6
+    assert spline(0.3).shape == (3, 3)
+
+
+def test_assign_is_optimal():
+    rng = np.random.default_rng(3)
+    from scipy.optimize import linear_sum_assignment
+
+    for _ in range(50):
+        cost = rng.random((4, 5))
+        rows, cols = sweep.assign(cost)
+        r, c = linear_sum_assignment(cost)
+        assert cost[rows, cols].sum() == pytest.approx(cost[r, c].sum())

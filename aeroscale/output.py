@@ -151,6 +151,15 @@ def summary(results: Results, case: Case) -> str:
             f"{_fmt(point.get('frequency_ratio')):>9}{_fmt(point.get('frequency_hz'), '.2f'):>9}"
             f"  {where}"
         )
+    crossings = ol.get("crossings") or []
+    if len(crossings) > 1:
+        lines.append(
+            "crossings: "
+            + "; ".join(
+                f"V̄ = {c['speed']:.4f} mode {c['mode']} ({c['dominant_dof']}) {c['direction']}"
+                for c in crossings
+            )
+        )
     used = "" if results.open_loop.method == "p" else " (the closed loop and simulations use it)"
     lines.append(
         f"RFA fit error (max relative, per element): {ol['rfa_fit_error']['max']:.2e}{used}"

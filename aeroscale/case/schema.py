@@ -144,7 +144,13 @@ class StabilitySettings(Settings):
         "p", description='"p": eigenvalues of the RFA state space; "pk": exact Q(k), p-k iteration.'
     )
     steps: int = setting(
-        200, ge=10, le=100000, description="Number of speeds in the root-locus sweep."
+        200,
+        ge=10,
+        le=100000,
+        description=(
+            "p method: equal steps of the starting sweep, merged with a geometric grid and "
+            "refined adaptively (p-k: the geometric grid only); results do not depend on it."
+        ),
     )
     tolerance: float = setting(
         1e-6, gt=0.0, le=1e-2, description="Tolerance in V̄ of the refined flutter and divergence."

@@ -42,9 +42,9 @@ LoadsFunction = Callable[[FloatArray], ComplexArray]
 #: |Im λ| below this (in units of ω_α) counts as a real root.
 OSCILLATORY = 1e-6
 #: The ω scan grid: 0 and a geometric grid from 10⁻³Ω to Ω (Ω bounds every root).
-SCAN_POINTS = 20
+SCAN_POINTS = 12
 #: Relative tolerance in ω of the refined roots of a sweep.
-SWEEP_XTOL = 1e-9
+SWEEP_XTOL = 1e-7
 #: Most false-position iterations per bracket.
 MAX_ITERATIONS = 80
 

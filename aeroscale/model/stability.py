@@ -2,12 +2,13 @@
 
 Eigenvalues are in t̄ units (multiples of ω_α): a root λ = σ + iω has frequency ratio ω/ω_α = ω.
 
-* **p method** — eigenvalues of the RFA state space A(V̄) (Eq. 7). Flutter is the lowest V̄ at
-  which an oscillatory root's real part crosses zero, bracketed on the sweep and refined by
-  :func:`find_root` (false position with bisection safeguards).
-* **p-k method** — for each structural mode, p solves
-  det(M̄p² + C̄p + K̄ − (V̄²/πμ) Q(k)) = 0 with k = Im(p)/V̄, using the exact Q(k); modes are
-  tracked along V̄ from the in-vacuo modes.
+* **p method** — eigenvalues of the RFA state space A(V̄) (Eq. 7) on an adaptive sweep
+  (:mod:`aeroscale.model.sweep`). Every crossing of Re λ = 0 by an oscillatory root is
+  bracketed on the sweep and refined by :func:`find_root` (false position with bisection
+  safeguards); flutter is the first destabilising one.
+* **p-k method** — every p-k root at every speed, det(M̄p² + C̄p + K̄ − (V̄²/πμ) Q(k)) = 0
+  with k = Im(p)/V̄ and the exact Q(k), found independently of other speeds
+  (:mod:`aeroscale.model.pk`), tracked from the still-air roots on an adaptive sweep.
 * **Divergence** — static instability: det(K̄ − (V̄²/πμ) Q(0)) = 0, the generalized eigenvalue
   problem K̄ v = λ Q(0) v with V̄_D = √(πμλ) for the lowest real λ > 0. The RFA holds
   C₀ = Q(0), so both methods share this exact answer (the p method's real root through zero).

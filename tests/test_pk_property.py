@@ -5,8 +5,8 @@ margin), both aerodynamic providers (``dlm`` at M = 0.5 on a coarse, converged l
 
 * ζ = 0: the first p-k flutter crossing equals the k method's first neutral point (exact
   there; tests/_flutter_reference.py), so no flutter is missed and none is invented;
-* ζ > 0: when the p method (RFA) finds flutter in range, the p-k search finds it too, within
-  the RFA's fit error, or says in a note that it could not confirm it.
+* ζ > 0: when the p method (RFA) finds flutter in range, the p-k search finds flutter no
+  later (within the RFA's fit error), or says in a note that it could not confirm it.
 
 Failing examples hypothesis shrinks to go into tests/test_pk.py (REGRESSIONS).
 """
@@ -130,7 +130,7 @@ def test_pk_never_misses_flutter(example):
     noted = any("does not confirm" in n for n in engine.notes)
     assert engine.flutter is not None or noted
     if engine.flutter is not None and not noted:
-        # A relative load error ε moves V̄_F by O(ε): allow a few times the worst element.
-        assert engine.flutter.speed == pytest.approx(
-            result.flutter.speed, rel=max(4 * misfit, 1e-3)
-        )
+        # No flutter later than the p method's beyond the RFA's error. (Not "equal within
+        # it": at low μ a small load error moves V̄_F far — μ = e, a = 0, r_α² = 0.5,
+        # ω_h = 0.5 on dlm: 1.8 % misfit, p method 1.922, p-k 1.563 = k method at ζ = 0.)
+        assert engine.flutter.speed <= result.flutter.speed * (1 + max(4 * misfit, 1e-3))

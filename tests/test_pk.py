@@ -7,13 +7,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+from aeroscale_aero.theodorsen import TheodorsenAerodynamics, theodorsen_loads, theodorsen_matrices
+from aeroscale_approx.roger import RogerApproximation
 
 from aeroscale.case.load import load_case
 from aeroscale.engine import Aeroelastic, open_loop, stability_at
 from aeroscale.model import pk, sweep
 from aeroscale.model import stability as st
-from aeroscale_aero.theodorsen import TheodorsenAerodynamics, theodorsen_loads, theodorsen_matrices
-from aeroscale_approx.roger import RogerApproximation
 from tests._flutter_reference import k_method_neutral_points, section
 from tests.conftest import CASES
 
@@ -167,7 +167,7 @@ def _textbook_system():
 
 
 def test_a_crossing_the_pk_search_misses_is_resolved_locally(monkeypatch):
-    case, system = _textbook_system()
+    _, system = _textbook_system()
     honest = stability_at(system, 0.0, (0.2, 4.0), "pk", 1e-6)
     monkeypatch.setattr(st, "pk_crossings", lambda *a, **k: [])
     recovered = stability_at(system, 0.0, (0.2, 4.0), "pk", 1e-6)

@@ -17,6 +17,9 @@ from functools import cache
 
 import numpy as np
 import pytest
+from aeroscale_aero.dlm import DoubletLatticeAerodynamics
+from aeroscale_aero.theodorsen import TheodorsenAerodynamics, theodorsen_loads
+from aeroscale_approx.roger import RogerApproximation
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as hs
 
@@ -24,9 +27,6 @@ from aeroscale.engine import Aeroelastic, stability_at
 from aeroscale.model import pk
 from aeroscale.model import stability as st
 from aeroscale.model.section import AeroGeometry
-from aeroscale_aero.dlm import DoubletLatticeAerodynamics
-from aeroscale_aero.theodorsen import TheodorsenAerodynamics, theodorsen_loads
-from aeroscale_approx.roger import RogerApproximation
 from tests._flutter_reference import k_method_neutral_points, section
 
 #: Highest reduced frequency of the loads tables; the sweep starts where the highest
@@ -108,7 +108,7 @@ def test_pk_never_misses_flutter(example):
     kind, s = example
     problem, loads, system, mach = _problem(kind, s)
     start = float(problem.still_air.imag.max()) / (0.9 * K_MAX)
-    locus, complete, _ = st.pk_sweep(problem, start, HIGH)
+    locus, _, _ = st.pk_sweep(problem, start, HIGH)
     assume(np.all(locus.eigenvalues[0][np.isfinite(locus.eigenvalues[0])].real < 0.0))
     first = st.first_flutter(st.pk_crossings(problem, locus))
     if s.damping_ratio == 0.0:

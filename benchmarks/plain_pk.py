@@ -3,9 +3,9 @@
 What a user would write without aeroscale: the section of cases/presente2001/incompressible.toml
 hard-coded, Theodorsen's loads (imported from ``aeroscale_aero.theodorsen``, which needs only
 numpy and scipy.special, rather than copying the T-functions), the p-k roots tracked over 200
-equal speeds from the in-vacuo modes by successive substitution on k, flutter refined by brentq, the answer printed as JSON. It is the yardstick for
-``aeroscale run`` process start to JSON (docs/performance.md), not a correct flutter tool: it
-has every failure mode of issue 9.
+equal speeds from the in-vacuo modes by successive substitution on k, flutter refined by
+brentq, the answer printed as JSON. It is the yardstick for ``aeroscale run`` process start to
+JSON (docs/performance.md), not a correct flutter tool: it has every failure mode of issue 9.
 
 Run: ``.venv/bin/python benchmarks/plain_pk.py``
 """

@@ -194,8 +194,10 @@ def stability_at(
     if p_first is not None and (
         pk_first is None or abs(pk_first.speed - p_first.speed) > misfit * p_first.speed
     ):
-        recovered = st.pk_confirm(problem, p_first, locus, tolerance)
-        if recovered is not None and (pk_first is None or recovered.speed < pk_first.speed):
+        recovered = st.pk_confirm(problem, p_first, locus, tolerance, (start, high))
+        if recovered is not None and (
+            pk_first is None or recovered.speed < pk_first.speed - tolerance
+        ):
             crossings = sorted([*crossings, recovered], key=lambda c: c.speed)
         elif pk_first is None or p_first.speed < pk_first.speed:
             found = "none" if pk_first is None else f"V̄ = {pk_first.speed:.6g}"

@@ -206,3 +206,32 @@ def test_assign_is_optimal():
         rows, cols = sweep.assign(cost)
         r, c = linear_sum_assignment(cost)
         assert cost[rows, cols].sum() == pytest.approx(cost[r, c].sum())
+
+
+# Shrunk by the slow property test (tests/test_pk_property.py), dlm at M = 0.5.
+def test_low_mu_dlm_pk_is_exact_where_the_p_method_is_not():
+    # μ = e: a 1.8 % RFA misfit moves the p method's V̄_F by 19 % (1.823 at ζ = 0); p-k equals
+    # the k method.
+    from tests.test_pk_property import K_MAX, _problem
+
+    s = section(np.e, 0.0, 0.0, 0.5, 0.5, 0.0)
+    problem, loads, _, _ = _problem("dlm", s)
+    start = float(problem.still_air.imag.max()) / (0.9 * K_MAX)
+    locus, _, _ = st.pk_sweep(problem, start, 6.0)
+    first = st.first_flutter(st.pk_crossings(problem, locus))
+    reference = k_method_neutral_points(s, loads)
+    assert first.speed == pytest.approx(reference[0][0], rel=1e-6)
+    assert first.speed == pytest.approx(1.5355, abs=1e-4)
+
+
+def test_unconfirmed_p_flutter_is_noted_and_not_searched_beyond_the_range():
+    # The p method finds a low-frequency crossing (ω = 0.056) at V̄ = 5.688 that p-k does
+    # not have; the local re-solve must stay inside the range (it found 6.447 > 6 before).
+    from tests.test_pk_property import K_MAX, _problem
+
+    s = section(54.598150033144236, -0.4, 0.0, 0.25, 0.1875, 0.02, (0.5, 0.0, 0.03125, 1.0))
+    problem, _, system, mach = _problem("dlm", s)
+    start = float(problem.still_air.imag.max()) / (0.9 * K_MAX)
+    result = stability_at(system, mach, (start, 6.0), "pk", 1e-6)
+    assert result.flutter is None
+    assert any("does not confirm" in n for n in result.notes)

@@ -493,16 +493,20 @@ def pk_confirm(
     point: FlutterPoint,
     locus: RootLocus | None = None,
     tolerance: float = 1e-6,
+    bounds: tuple[float, float] = (0.0, np.inf),
 ) -> FlutterPoint | None:
     """Look for a p-k crossing near a p-method one (``point``), continuing its root.
 
     The p-k root continuing the p-method root is followed over V̄_p·(1 ± 20%) from V̄_p
-    outward; the first sign change of its real part is refined. Returns ``None`` if the
+    outward (within ``bounds``); the first sign change of its real part is refined. Returns
+    ``None`` if the
     root is lost or does not cross there. (Also used to follow a p-k flutter point to a
     nearby Mach number; the mode is then ``point.mode``, or the nearest ``locus`` column.)
     """
     centre = point.speed
     offsets = np.linspace(-0.2, 0.2, 17)
+    inside = (centre * (1 + offsets) >= bounds[0]) & (centre * (1 + offsets) <= bounds[1])
+    offsets = np.unique(np.concatenate([offsets[inside], [0.0]]))
     found: dict[int, complex] = {}
     middle = int(np.argmin(np.abs(offsets)))
     start = pk.root_near(system, centre, point.eigenvalue)

@@ -87,8 +87,9 @@ def test_every_root_is_a_fixed_point_near_coalescence():
         assert oscillatory.size == s.dof
         frozen = problem.frozen(np.full(oscillatory.size, speed), oscillatory.imag)
         for root, values in zip(oscillatory, frozen, strict=True):
-            # The root is an eigenvalue of the frozen problem at its own k (to 10⁻⁸).
-            assert np.min(np.abs(values - root)) < 1e-8 * max(1.0, abs(root))
+            # The root is an eigenvalue of the frozen problem at its own k: to the sweep's ω
+            # tolerance (pk.SWEEP_XTOL = 10⁻⁷ relative) times |d Im λ/dω| = O(1) — 10⁻⁶.
+            assert np.min(np.abs(values - root)) < 10 * pk.SWEEP_XTOL * max(1.0, abs(root))
 
 
 def test_seeds_are_the_still_air_roots():

@@ -113,7 +113,7 @@ def incompressible_pk():
     return _with(case, method="pk")
 
 
-@pytest.mark.parametrize("top", [200.0, 1000.0, 1e6])
+@pytest.mark.parametrize("top", [200.0, 1e6])  # [0.1, 1000]: test_crossings_list_every_crossing
 def test_wide_speed_ranges_find_the_same_flutter(incompressible_pk, top):
     # Issue 9, failure mode 3: [0.1, 200] gave 2.6573 at 0 Hz, [0.1, 1000] the divergence
     # speed, [0.1, 1e6] nothing.
@@ -137,6 +137,8 @@ def test_crossings_list_every_crossing(incompressible_pk):
     result = open_loop(_with(incompressible_pk, speeds=[0.1, 1000.0]))
     crossings = result.crossings
     assert [c.direction for c in crossings] == ["destabilising", "re-stabilising"]
+    # Issue 9, failure mode 3 at [0.1, 1000] (it reported the divergence speed as flutter).
+    assert abs(result.flutter.speed - open_loop(incompressible_pk).flutter.speed) < 1e-6
     assert crossings[0] is result.flutter.flutter or crossings[0] == result.flutter.flutter
     case = _with(incompressible_pk, speeds=[0.1, 1000.0])
     document = open_loop(case)

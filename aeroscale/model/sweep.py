@@ -146,7 +146,9 @@ def pair(
     """:func:`assign` on the distances, with real roots matched apart when they would make
     it contested: on a line, pairing in sorted order is optimal for |x − y| (a crossing pair
     of matches never costs less than the uncrossed one), and repeated real roots (the RFA's
-    lag roots −V̄γ_l, one per DOF) are exactly what contests the nearest-root pairing."""
+    lag roots −V̄γ_l, one per DOF) are exactly what contests the nearest-root pairing. With
+    the real roots matched, the upper and lower half-planes are paired apart (equal counts
+    there: the spectra are conjugate-symmetric or upper-half only)."""
     cost = np.abs(predicted[:, None] - current[None, :])
     rows, cols = cost.shape
     if rows <= cols:
@@ -158,10 +160,16 @@ def pair(
     if real_p.size and real_p.size == real_c.size:
         order_p = real_p[np.argsort(predicted[real_p].real)]
         order_c = real_c[np.argsort(current[real_c].real)]
-        rest_p = np.setdiff1d(np.arange(rows), real_p)
-        rest_c = np.setdiff1d(np.arange(cols), real_c)
-        r, c = assign(cost[np.ix_(rest_p, rest_c)])
-        return np.concatenate([order_p, rest_p[r]]), np.concatenate([order_c, rest_c[c]])
+        rows_out, cols_out = [order_p], [order_c]
+        # The two half-planes apart (a root does not jump across the real axis in a step
+        # unless a real pair forms or splits, which changes the real count).
+        for sign in (1.0, -1.0):
+            half_p = np.flatnonzero(sign * predicted.imag > OSCILLATORY)
+            half_c = np.flatnonzero(sign * current.imag > OSCILLATORY)
+            r, c = assign(cost[np.ix_(half_p, half_c)])
+            rows_out.append(half_p[r])
+            cols_out.append(half_c[c])
+        return np.concatenate(rows_out), np.concatenate(cols_out)
     return assign(cost)
 
 

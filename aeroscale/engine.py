@@ -395,6 +395,7 @@ def run(case: Case) -> Results:
         simulations=simulations,
         extras=extras,
         notes=[*ol.notes, *notes],
+        section=case.section,
     )
 
 

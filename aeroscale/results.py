@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from aeroscale.model.section import Scales
+from aeroscale.model.section import Scales, TypicalSection
 from aeroscale.model.stability import DivergencePoint, FlutterPoint, RootLocus
 from aeroscale.providers import RationalApproximation
 
@@ -150,6 +150,7 @@ class Results:
         Further plain data for recorders (e.g. aerodynamic comparisons).
     notes : list of str
         Every note of the run (the open loop's and the closed loop's).
+    section : TypicalSection or None
     """
 
     case_name: str
@@ -161,6 +162,8 @@ class Results:
     simulations: list[Any] = field(default_factory=list)
     extras: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    #: The nondimensional section (names the modes of the figures); ``None`` if unknown.
+    section: TypicalSection | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The results document of DESIGN.md §6 (plain JSON types only)."""
@@ -168,6 +171,7 @@ class Results:
         return _clean(
             {
                 "case": self.case_name,
+                "software": {"name": "aeroscale", "version": _version()},
                 "notes": list(self.notes),
                 "open_loop": {
                     "flutter": ol.flutter.to_json(self.scales, ol.method) if ol.flutter else None,
@@ -196,6 +200,12 @@ class Results:
                 },
             }
         )
+
+
+def _version() -> str:
+    from aeroscale import __version__
+
+    return __version__
 
 
 def _clean(value: Any) -> Any:

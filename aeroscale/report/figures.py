@@ -189,7 +189,8 @@ def vg_vf(results: Results, crossings: Sequence[Any] = ()) -> Figure:
         colour = mode_colour(name, names.structural)
         label = f"{name} mode" if name not in shown else None
         shown.add(name)
-        g = np.clip(locus.damping[:, j], G_FLOOR, None)
+        g = locus.damping[:, j].copy()
+        g[g < G_FLOOR] = np.nan  # off the axis, not drawn along its edge
         ax_g.plot(locus.speeds, g, color=colour, lw=1.6, label=label)
         ax_f.plot(locus.speeds, locus.frequency[:, j], color=colour, lw=1.6, label=label)
     hidden = len(names.columns(md.LAG))
@@ -213,7 +214,7 @@ def vg_vf(results: Results, crossings: Sequence[Any] = ()) -> Figure:
         ax_g.annotate(
             point_text(results, point, label),
             xy=(point.speed, 0.0),
-            xytext=(0.02, 0.04 + (0.3 if label == "divergence" else 0.0)),
+            xytext=(0.3, 0.78 if label == "divergence" else 0.56),
             textcoords="axes fraction",
             fontsize=8,
             color=colour,

@@ -1,0 +1,256 @@
+"""Render a report as one self-contained HTML page (Jinja2; figures inline as SVG).
+
+The page has no external reference: styles are inline, figures are ``<svg>`` elements, and no
+script is loaded; printing it from a browser gives a PDF with page breaks between parts.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from collections.abc import Sequence
+from typing import Any
+
+from aeroscale.report.folder import RunInput
+
+#: Inputs table: (dotted key, symbol, description, SI from the nondimensional value or None).
+SECTION_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("section.semichord", "b", "semichord"),
+    ("section.mass_ratio", "μ", "mass ratio m/(πρb²)"),
+    ("section.elastic_axis", "a", "elastic axis, semichords aft of mid-chord"),
+    ("section.damping_ratio", "ζ", "structural damping ratio"),
+    ("section.pitch.frequency", "ω_α", "pitch natural frequency"),
+    ("section.pitch.static_moment", "x_α", "pitch static moment S_α/(mb)"),
+    ("section.pitch.radius_of_gyration_sq", "r_α²", "pitch radius of gyration² I_α/(mb²)"),
+    ("section.plunge.frequency_ratio", "ω_h/ω_α", "plunge frequency ratio"),
+    ("section.flap.hinge", "c", "flap hinge, semichords aft of mid-chord"),
+    ("section.flap.static_moment", "x_β", "flap static moment S_β/(mb)"),
+    ("section.flap.radius_of_gyration_sq", "r_β²", "flap radius of gyration² I_β/(mb²)"),
+    ("section.flap.frequency_ratio", "ω_β/ω_α", "flap frequency ratio"),
+    ("flow.density", "ρ", "air density"),
+    ("flow.speed_of_sound", "a∞", "speed of sound"),
+    ("flow.mach", "M", "Mach number of the aerodynamics"),
+)
+#: Tables of the resolved case that are not providers.
+NOT_PROVIDERS = {"case", "section", "flow", "stability", "simulation", "scaling", "schema"}
+
+
+def _get(table: dict[str, Any], dotted: str) -> Any:
+    value: Any = table
+    for part in dotted.split("."):
+        if not isinstance(value, dict) or part not in value:
+            return None
+        value = value[part]
+    return value
+
+
+def _si(key: str, value: Any, settings: dict[str, Any], scales: dict[str, Any]) -> str:
+    """The dimensional form of a nondimensional input (or its SI value with its unit)."""
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        return ""
+    b = scales.get("semichord") or _get(settings, "section.semichord")
+    w = scales.get("pitch_frequency") or _get(settings, "section.pitch.frequency")
+    m = scales.get("mass_per_span")
+    if key == "section.semichord":
+        return f"{value:.4g} m (chord {2 * value:.4g} m)"
+    if key == "section.pitch.frequency":
+        return f"{value:.4g} rad/s = {value / (2 * math.pi):.4g} Hz"
+    if key == "section.mass_ratio" and m:
+        return f"m = {m:.4g} kg/m"
+    if key.endswith("frequency_ratio") and w:
+        return f"{value * w:.4g} rad/s = {value * w / (2 * math.pi):.4g} Hz"
+    if key in ("section.elastic_axis", "section.flap.hinge") and b:
+        return f"{value * b:+.4g} m from mid-chord"
+    if key.endswith("static_moment") and b and m:
+        return f"S = {value * m * b:.4g} kg·m/m"
+    if key.endswith("radius_of_gyration_sq") and b and m:
+        return f"I = {value * m * b * b:.4g} kg·m²/m"
+    if key == "flow.density":
+        return f"{value:.4g} kg/m³"
+    if key == "flow.speed_of_sound":
+        return f"{value:.4g} m/s"
+    return ""
+
+
+def _nondim(key: str, value: Any) -> str:
+    if key in ("section.semichord", "section.pitch.frequency"):
+        return "1 (reference)"
+    if key in ("flow.density", "flow.speed_of_sound"):
+        return "reference"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return "—" if value is None else str(value)
+
+
+def input_rows(settings: dict[str, Any], scales: dict[str, Any]) -> list[dict[str, str]]:
+    rows = []
+    for key, symbol, text in SECTION_ROWS:
+        value = _get(settings, key)
+        if value is None:
+            continue
+        rows.append(
+            {
+                "key": key,
+                "symbol": symbol,
+                "text": text,
+                "nondim": _nondim(key, value),
+                "si": _si(key, value, settings, scales),
+            }
+        )
+    return rows
+
+
+def provider_tables(settings: dict[str, Any]) -> list[dict[str, Any]]:
+    out = []
+    for name, table in settings.items():
+        if name in NOT_PROVIDERS or not isinstance(table, dict):
+            continue
+        values = {k: _show(v) for k, v in table.items() if k != "kind"}
+        out.append({"section": name, "kind": table.get("kind", "—"), "settings": values})
+    stability = settings.get("stability")
+    if isinstance(stability, dict):
+        out.insert(
+            0,
+            {
+                "section": "stability",
+                "kind": stability.get("method", "—"),
+                "settings": {k: _show(v) for k, v in stability.items()},
+            },
+        )
+    return out
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_show(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} = {_show(v)}" for k, v in value.items()) + "}"
+    return str(value)
+
+
+def comment_line(text: str, prefix: str) -> str | None:
+    """The rest of the resolved case's ``# prefix: …`` header comment, if present."""
+    match = re.search(rf"^# {re.escape(prefix)}:? (.*)$", text, re.MULTILINE)
+    return match.group(1).strip() if match else None
+
+
+def _environment() -> Any:
+    import jinja2
+
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("aeroscale.report", "templates"),
+        autoescape=jinja2.select_autoescape(["html", "j2"]),
+        undefined=jinja2.ChainableUndefined,  # a missing key shows as nothing
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters["num"] = _number
+    env.filters["deg"] = lambda v: _number(None if v is None else math.degrees(v), ".3f")
+    return env
+
+
+def _number(value: Any, spec: str = ".4g") -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int | float):
+        return format(value, spec)
+    return str(value)
+
+
+def _figures_markup(figures: Sequence[Any]) -> list[dict[str, Any]]:
+    from markupsafe import Markup
+
+    out = []
+    for figure in figures:
+        out.append(
+            {
+                "name": figure.name,
+                "title": figure.title,
+                "caption": figure.caption,
+                "svg": Markup(figure.svg()),
+            }
+        )
+        figure.close()
+    return out
+
+
+def render_run(data: RunInput) -> str:
+    """The HTML page of one run."""
+    from aeroscale import __version__
+    from aeroscale.report import figures as fg
+
+    doc = data.document
+    settings: dict[str, Any] = {}
+    if data.resolved_text is not None:
+        try:
+            settings = tomllib.loads(data.resolved_text)
+        except tomllib.TOMLDecodeError as exc:
+            data.missing.append(f"the resolved case is not valid TOML ({exc}); no case table")
+    scales = doc.get("scales") or {}
+    ol = doc.get("open_loop") or {}
+    crossings = ol.get("crossings") or []
+    figures: dict[str, list[dict[str, Any]]] = {"open": [], "closed": [], "sims": [], "kalman": []}
+    if data.results is not None:
+        built = fg.all_figures(data.results, crossings)
+        for figure in built:
+            part = (
+                "open"
+                if figure.name in ("vg-vf", "root-locus", "rfa-fit")
+                else "closed"
+                if figure.name == "closed-loop-locus"
+                else "kalman"
+                if figure.name.startswith("kalman-")
+                else "sims"
+            )
+            figures[part] += _figures_markup([figure])
+    points = []
+    for label in ("flutter", "divergence"):
+        point = ol.get(label)
+        if isinstance(point, dict):
+            tas = point.get("speed_si")
+            density = scales.get("density")
+            eas = tas * math.sqrt(density / fg.SEA_LEVEL_DENSITY) if tas and density else None
+            points.append(
+                {
+                    "label": label,
+                    **point,
+                    "knots_tas": None if tas is None else tas / fg.KNOT,
+                    "knots_eas": None if eas is None else eas / fg.KNOT,
+                }
+            )
+        else:
+            points.append({"label": label, "absent": True})
+    folder = str(data.folder) if data.folder is not None else None
+    case_file = f"{folder}/case.resolved.toml" if folder else "case.resolved.toml"
+    reproduce = f"aeroscale run {case_file} -o {folder or 'runs/' + str(doc.get('case'))}"
+    software = doc.get("software") or {}
+    return str(
+        _environment()
+        .get_template("run.html.j2")
+        .render(
+            doc=doc,
+            case=settings.get("case") or {"name": doc.get("case", "?")},
+            inputs=input_rows(settings, scales),
+            providers=provider_tables(settings),
+            provider_versions=comment_line(data.resolved_text or "", "providers"),
+            chain=comment_line(data.resolved_text or "", "composed from"),
+            derived=comment_line(data.resolved_text or "", "derived"),
+            missing=data.missing,
+            open_loop=ol,
+            points=points,
+            crossings=crossings,
+            closed_loop=doc.get("closed_loop") or [],
+            simulations=doc.get("simulations") or [],
+            figures=figures,
+            written_by=software.get("version"),
+            version=__version__,
+            command=data.command,
+            reproduce=reproduce,
+            resolved_text=data.resolved_text,
+        )
+    )

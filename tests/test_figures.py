@@ -20,6 +20,11 @@ def test_figures_only_on_request(tmp_path, capsys):
     assert _run(["run", case, "-o", str(plain), "--no-record"], capsys)[0] == 0
     assert not list(plain.glob("*.png"))
     assert _run(["run", case, "-o", str(with_figures), "--no-record", "--figures"], capsys)[0] == 0
-    (png,) = with_figures.glob("*.png")
-    data = png.read_bytes()
+    pngs = sorted(p.name for p in with_figures.glob("*.png"))
+    svgs = sorted(p.name for p in with_figures.glob("*.svg"))
+    # the report's figures of an open-loop case: V-g/V-f, root locus, RFA fit; each twice
+    assert pngs == ["figures-rfa-fit.png", "figures-root-locus.png", "figures.png"]
+    assert svgs == [name.replace(".png", ".svg") for name in pngs]
+    data = (with_figures / "figures.png").read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+    assert (with_figures / "figures.svg").read_text().lstrip().startswith("<?xml")

@@ -81,7 +81,12 @@ def run(
         bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
     ] = True,
     figures: Annotated[
-        bool, typer.Option("--figures", help="Also write static PNG figures (matplotlib).")
+        bool,
+        typer.Option("--figures", help="Also write the report's figures as PNG and SVG files."),
+    ] = False,
+    report: Annotated[
+        bool,
+        typer.Option("--report", help="Also write report.html (one self-contained page)."),
     ] = False,
 ) -> None:
     """Run cases: stability, control and simulations; write results.json and a recording.
@@ -90,7 +95,7 @@ def run(
     """
     from aeroscale.cli.run import run_command
 
-    raise typer.Exit(run_command(cases, output, json_only, record, figures, settings))
+    raise typer.Exit(run_command(cases, output, json_only, record, figures, settings, report))
 
 
 @app.command()
@@ -124,6 +129,26 @@ def schema() -> None:
     from aeroscale.cli.schema import schema_command
 
     schema_command()
+
+
+@app.command()
+def report(
+    folder: Annotated[
+        Path,
+        typer.Argument(
+            help="An output folder of 'aeroscale run', 'sweep' or 'similarity'.",
+            show_default=False,
+        ),
+    ],
+    output: Annotated[
+        Path | None,
+        typer.Option("--output", "-o", help="The HTML file (default: FOLDER/report.html)."),
+    ] = None,
+) -> None:
+    """Write one self-contained HTML report of a run, study or similarity folder."""
+    from aeroscale.cli.reports import report_command  # not cli.report: that name is the error printer
+
+    raise typer.Exit(report_command(folder, output))
 
 
 @app.command()

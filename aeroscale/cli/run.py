@@ -26,6 +26,7 @@ def run_command(
     record: bool,
     figures: bool = False,
     settings: list[str] | None = None,
+    report: bool = False,
 ) -> int:
     paths = expand_cases(arguments)
     changes = modifiers(settings)
@@ -35,7 +36,7 @@ def run_command(
     def one(path: Path) -> dict[str, Any]:
         if several and not json_only:
             print(f"==> {path} <==")
-        return run_case(path, folders[path], changes, json_only, record, figures)
+        return run_case(path, folders[path], changes, json_only, record, figures, report, settings)
 
     outcomes, code = each_case(paths, one)
     if json_only:
@@ -59,6 +60,8 @@ def run_case(
     json_only: bool,
     record: bool,
     figures: bool,
+    report: bool = False,
+    settings: list[str] | None = None,
 ) -> dict[str, Any]:
     """Run one case into ``folder``; returns its results document."""
     case = load_case(path, modifiers=changes)
@@ -76,7 +79,35 @@ def run_case(
             recorders.append(recorder)
     written = write_outputs(case, results, folder, recorders)
     document: dict[str, Any] = results.to_json()
+    if report:
+        written["report"] = write_report(case, results, folder, path, settings or [])
     if not json_only:
         print(summary(results, case))
         print("written: " + ", ".join(str(p) for p in written.values()), file=sys.stdout)
     return document
+
+
+def write_report(
+    case: Any, results: Any, folder: Path, path: Path, settings: list[str]
+) -> Path:
+    """``folder/report.html`` from the run in memory (nothing recomputed)."""
+    import shlex
+
+    from aeroscale.case.render import render_resolved
+    from aeroscale.report import write_text_atomic
+    from aeroscale.report.folder import RunInput
+    from aeroscale.report.html import render_run
+
+    words = ["aeroscale", "run", str(path), "-o", str(folder)]
+    for setting in settings:
+        words += ["--set", setting]
+    data = RunInput(
+        folder,
+        results.to_json(),
+        render_resolved(case),
+        results,
+        command=shlex.join(words),
+    )
+    target = folder / "report.html"
+    write_text_atomic(target, render_run(data))
+    return target

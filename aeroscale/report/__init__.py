@@ -1,0 +1,29 @@
+"""Reports: one self-contained HTML page per run, study or similarity check (docs/report.md).
+
+:mod:`~aeroscale.report.folder` reads an output folder, :mod:`~aeroscale.report.figures`
+builds the figures (shared with ``aeroscale run --figures``), :mod:`~aeroscale.report.html`
+renders the page from the templates in ``templates/``.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary sibling renamed into place, so a failed
+    write leaves the previous file (or none), never half a page."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as out:
+            out.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise

@@ -21,7 +21,7 @@ from aeroscale.providers import RecorderProvider
 from tests.conftest import ROOT
 
 GOOD = ROOT / "cases" / "presente2001" / "incompressible.toml"
-COMMANDS = ("run", "check", "plugins", "schema", "view")
+COMMANDS = ("run", "check", "plugins", "schema", "report", "view")
 
 
 def _cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:

@@ -47,6 +47,10 @@ G_CEILING = 1.0
 SAT_HINGE, SAT_DEFLECTION, SAT_RATE = 1, 2, 4
 
 
+#: No date in the SVG: the same run gives the same bytes.
+SVG_METADATA = {"Date": None}
+
+
 @dataclass
 class Figure:
     """A built figure: ``name`` is a file stem, ``figure`` a matplotlib Figure."""
@@ -59,7 +63,7 @@ class Figure:
     def svg(self) -> str:
         """The figure as an inline ``<svg>`` element (no XML prolog)."""
         buffer = io.StringIO()
-        self.figure.savefig(buffer, format="svg", bbox_inches="tight")
+        self.figure.savefig(buffer, format="svg", bbox_inches="tight", metadata=SVG_METADATA)
         text = buffer.getvalue()
         return text[text.index("<svg") :]
 
@@ -67,7 +71,7 @@ class Figure:
         """Write ``stem.png`` and ``stem.svg``; returns both paths."""
         paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
         self.figure.savefig(paths[0], dpi=110, bbox_inches="tight")
-        self.figure.savefig(paths[1], bbox_inches="tight")
+        self.figure.savefig(paths[1], bbox_inches="tight", metadata=SVG_METADATA)
         return paths
 
     def close(self) -> None:

@@ -1,0 +1,245 @@
+"""The HTML report: every part present, self-contained, bad folders, and a real browser.
+
+The run folders are built once per session (a dlm closed-loop run takes seconds): the two
+Theodorsen cases and the full-scale closed-loop dlm case, each with ``run --report``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from aeroscale.cli import main
+from tests.conftest import CASES
+
+FAST = {
+    "hodges-pierce": CASES / "textbook" / "hodges_pierce.toml",
+    "incompressible": CASES / "presente2001" / "incompressible.toml",
+}
+CONTROL = CASES / "presente2001" / "full_scale_control.toml"
+
+
+def _cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    out, err = capsys.readouterr()
+    code = exit_info.value.code
+    return (code if isinstance(code, int) else 1), out, err
+
+
+def _run(case: Path, folder: Path) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", str(case), "-o", str(folder), "--no-record", "--report"])
+    assert exit_info.value.code == 0
+
+
+@pytest.fixture(scope="session")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Run folders with report.html, by name."""
+    base = tmp_path_factory.mktemp("report-runs")
+    folders = {}
+    for name, case in [*FAST.items(), ("control", CONTROL)]:
+        _run(case, base / name)
+        folders[name] = base / name
+    return folders
+
+
+def _self_contained(page: str) -> None:
+    """No reference to anything outside the page: no external src/href, no script files."""
+    assert not re.search(r"""(src|href)\s*=\s*["'](?!#|data:)""", page), "external reference"
+    assert "<link" not in page and "<script" not in page and "@import" not in page
+    assert "url(http" not in page
+
+
+def test_run_report_has_every_part(runs):
+    page = (runs["control"] / "report.html").read_text()
+    _self_contained(page)
+    for text in (
+        "presente2001-full-scale-control",
+        "mass ratio m/(πρb²)",  # the inputs table, nondimensional and SI
+        "77.86 kg/m",
+        "[controller]",  # providers and settings
+        "cases/presente2001/full_scale.toml",  # the file chain
+        "kn EAS",
+        "Stability margins at each speed ratio",
+        "Kalman estimates",
+        "presente2001/full_scale_control.toml -o ",  # the command that made the run
+        "case.resolved.toml",
+    ):
+        assert text in page, text
+    # figures: V-g/V-f, root locus, RFA fit, closed-loop locus, 3 simulations, 1 Kalman
+    assert page.count("<svg") == 8
+    assert "Not in this report" not in page  # nothing missing in a complete run
+    assert "M = 0.000" not in page
+
+
+def test_open_loop_report_says_what_is_missing(runs):
+    page = (runs["incompressible"] / "report.html").read_text()
+    assert page.count("<svg") == 3
+    assert "No closed loop in this run" in page and "No simulations in this run" in page
+    assert "Mach-independent aerodynamics" in page and "M = 0.000" not in page
+    assert "A single case file" not in page  # incompressible.toml extends full_scale.toml
+    two_dof = (runs["hodges-pierce"] / "report.html").read_text()
+    assert "A single case file (no <code>extends</code>)" in two_dof
+    assert "x_β" not in two_dof  # no flap rows for a pitch–plunge section
+
+
+def test_report_command_recomputes_the_figures(runs, tmp_path, capsys):
+    """``aeroscale report`` on a folder gives the same figures as ``run --report`` did."""
+    out = tmp_path / "again.html"
+    code, stdout, _ = _cli(["report", str(runs["incompressible"]), "-o", str(out)], capsys)
+    assert code == 0 and str(out) in stdout
+    again, first = out.read_text(), (runs["incompressible"] / "report.html").read_text()
+    # SVG ids are salted by a fixed string, so the figures are byte-identical
+    figures = re.compile(r"<svg.*?</svg>", re.S)
+    assert figures.findall(again) == figures.findall(first)
+
+
+# --- bad input -------------------------------------------------------------------------------
+
+
+def test_not_a_folder_or_not_a_run(tmp_path, capsys):
+    code, _, err = _cli(["report", str(tmp_path / "nowhere")], capsys)
+    assert code == 4 and "no such folder" in err and "Traceback" not in err
+    (tmp_path / "file.txt").write_text("x")
+    code, _, err = _cli(["report", str(tmp_path / "file.txt")], capsys)
+    assert code == 4 and "is a file" in err
+    (tmp_path / "empty").mkdir()
+    code, _, err = _cli(["report", str(tmp_path / "empty")], capsys)
+    assert code == 4 and "not an aeroscale run, study or similarity folder" in err
+    assert not (tmp_path / "empty" / "report.html").exists()
+
+
+def test_output_is_a_folder(runs, tmp_path, capsys):
+    code, _, err = _cli(["report", str(runs["incompressible"]), "-o", str(tmp_path)], capsys)
+    assert code == 4 and "is a folder" in err
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        ("{", "results.json:1: not valid JSON"),
+        ("[1, 2]", "not an aeroscale results document"),
+        ('{"hello": 1}', "not an aeroscale results document"),
+    ],
+)
+def test_unreadable_results(tmp_path, capsys, content, message):
+    (tmp_path / "results.json").write_text(content)
+    code, _, err = _cli(["report", str(tmp_path)], capsys)
+    assert code == 2 and message in err and "Traceback" not in err
+    assert not (tmp_path / "report.html").exists()
+
+
+def test_older_results_without_resolved_case(runs, tmp_path, capsys):
+    """An older document (no software version, no scales) and no resolved case: the tables
+    that exist are shown, the rest is named."""
+    folder = tmp_path / "old"
+    folder.mkdir()
+    document = json.loads((runs["control"] / "results.json").read_text())
+    for key in ("software", "scales", "simulations"):
+        del document[key]
+    (folder / "results.json").write_text(json.dumps(document))
+    code, _, err = _cli(["report", str(folder)], capsys)
+    assert code == 0, err
+    page = (folder / "report.html").read_text()
+    assert "records no software version" in page
+    assert "no case.resolved.toml: the case table and the figures cannot be shown" in page
+    assert "no reference scales" in page and "no simulations" in page
+    assert "Stability margins at each speed ratio" in page  # the closed loop still shown
+    assert "<svg" not in page
+
+
+def test_resolved_case_that_no_longer_runs(runs, tmp_path, capsys):
+    folder = tmp_path / "broken"
+    shutil.copytree(runs["incompressible"], folder)
+    resolved = folder / "case.resolved.toml"
+    resolved.write_text(resolved.read_text().replace("schema = 1", "schema = 99"))
+    code, _, err = _cli(["report", str(folder)], capsys)
+    assert code == 0, err
+    page = (folder / "report.html").read_text()
+    assert "the figures need the resolved case to run again, and it failed" in page
+    assert "flutter" in page and "<svg" not in page
+
+
+# --- a real browser --------------------------------------------------------------------------
+
+#: Appended to a copy of the page: marks each figure's rendered size and any script error.
+PROBE = """<script>
+window.__errors = [];
+window.addEventListener('error', function (e) { window.__errors.push(String(e.message)); });
+document.addEventListener('DOMContentLoaded', function () {
+  var figs = document.querySelectorAll('figure svg, img');
+  var sized = 0;
+  figs.forEach(function (f) { var r = f.getBoundingClientRect();
+    if (r.width > 50 && r.height > 50) { sized += 1; } });
+  var p = document.createElement('pre'); p.id = 'probe';
+  p.textContent = 'PROBE figures=' + figs.length + ' sized=' + sized +
+    ' errors=' + window.__errors.length + ' ENDPROBE';
+  document.body.appendChild(p);
+});
+</script>"""
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        if found := shutil.which(name):
+            return found
+    return None
+
+
+def _browser(binary: str, page: Path, tmp: Path, *extra: str) -> subprocess.CompletedProcess:
+    flags = [
+        "--headless",
+        "--no-sandbox",  # as root (CI containers)
+        "--disable-gpu",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        "--hide-scrollbars",
+        f"--user-data-dir={tmp / 'profile'}",
+        "--enable-logging=stderr",
+        "--v=0",
+    ]
+    return subprocess.run(
+        [binary, *flags, *extra, page.resolve().as_uri()],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+
+
+def test_report_in_a_browser(runs, tmp_path):
+    binary = _chromium()
+    if binary is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is not installed, and CI must run the browser test")
+        pytest.skip("chromium is not installed (apt-get install chromium); not in CI")
+    page = (runs["control"] / "report.html").read_text()
+    probed = tmp_path / "probed.html"
+    probed.write_text(page.replace("</body>", PROBE + "</body>"))
+    dom = _browser(binary, probed, tmp_path, "--dump-dom")
+    match = re.search(r"PROBE figures=(\d+) sized=(\d+) errors=(\d+) ENDPROBE", dom.stdout)
+    assert match, dom.stderr[-2000:]
+    figures, sized, errors = map(int, match.groups())
+    assert figures == 8 and sized == 8 and errors == 0
+    assert "Uncaught" not in dom.stderr and "CONSOLE" not in dom.stderr
+    shot = tmp_path / "shot.png"
+    result = _browser(
+        binary, runs["control"] / "report.html", tmp_path, f"--screenshot={shot}",
+        "--window-size=1280,2000",
+    )  # fmt: skip
+    assert shot.is_file(), result.stderr[-2000:]
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(str(shot))[..., :3]
+    ink = (pixels.min(axis=2) < 0.9).mean()
+    # a page of text and tables: some ink, far from all (blank ≈ 0, broken render ≈ 1)
+    assert 0.02 < ink < 0.6, ink

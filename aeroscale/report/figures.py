@@ -43,6 +43,11 @@ G_FLOOR = -1.0
 #: … and the top of the V-g axis at most this (beyond flutter g grows without bound).
 G_CEILING = 1.0
 
+#: Buckets of the min/max envelope drawn for long time histories (see :func:`envelope`).
+ENVELOPE_BUCKETS = 600
+#: Height (axes fraction) of each run's saturation strip in the time histories.
+SATURATION_STRIP = 0.035
+
 # Saturation bits of TimeResponse.saturation (aeroscale.model.simulation).
 SAT_HINGE, SAT_DEFLECTION, SAT_RATE = 1, 2, 4
 
@@ -339,9 +344,9 @@ def closed_loop_locus(results: Results) -> Figure | None:
     ol = results.open_loop
     names = open_loop_names(results)
     closed = results.closed_loop_loci[0]
-    fig, ax = plt.subplots(figsize=(8.0, 5.0))
+    fig, ax = plt.subplots(figsize=(10.0, 5.0))
     _locus_panel(
-        ax, ol.locus.eigenvalues, names, {"ls": ":", "lw": 1.0, "alpha": 0.6}, " (no control)"
+        ax, ol.locus.eigenvalues, names, {"ls": ":", "lw": 1.2}, " (no control)"
     )
     if closed.eigenvalues.shape == ol.locus.eigenvalues.shape:
         closed_names = md.match_columns(closed.eigenvalues, ol.locus.eigenvalues, names)
@@ -351,7 +356,7 @@ def closed_loop_locus(results: Results) -> Figure | None:
     _locus_axes(ax, results)
     _zoom(ax, np.concatenate([ol.locus.eigenvalues.ravel(), closed.eigenvalues.ravel()]))
     ax.set_title("root locus with control (solid) and without (dotted)")
-    ax.legend(loc="best", fontsize=7, ncol=2)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.1, 1.0), fontsize=7)
     fig.tight_layout()
     return Figure(
         "closed-loop-locus",
@@ -438,6 +443,25 @@ def _intervals(mask: Any, time: Any) -> list[tuple[float, float]]:
     return out
 
 
+def envelope(time: Any, values: Any, buckets: int = ENVELOPE_BUCKETS) -> tuple[Any, Any]:
+    """The samples to draw: each bucket's minimum and maximum in time order (peaks kept).
+
+    A 5000-sample history drawn at figure width shows no more than this; the SVG is four
+    times smaller and renders faster. Short histories are returned whole.
+    """
+    time, values = np.asarray(time), np.asarray(values)
+    if time.size <= 2 * buckets:
+        return time, values
+    edges = np.linspace(0, time.size, buckets + 1).astype(int)
+    keep = []
+    for start, stop in zip(edges[:-1], edges[1:], strict=True):
+        chunk = values[start:stop]
+        pair = sorted((start + int(np.argmin(chunk)), start + int(np.argmax(chunk))))
+        keep += pair
+    index = np.unique(np.asarray([0, *keep, time.size - 1]))
+    return time[index], values[index]
+
+
 def _simulation_groups(results: Results) -> dict[str, list[Any]]:
     groups: dict[str, list[Any]] = {}
     for sim in results.simulations:
@@ -469,11 +493,12 @@ def time_histories(results: Results) -> list[Figure]:
             ax = flat[index]
             for r, run in enumerate(runs):
                 colour = RUN_COLOURS[r % len(RUN_COLOURS)]
-                ax.plot(run.time, series(run), lw=0.9, color=colour, label=_run_label(run))
+                ax.plot(*envelope(run.time, series(run)), lw=0.9, color=colour, label=_run_label(run))
                 if bit:
-                    spans = _intervals(run.response.saturation & bit, run.time)
-                    for a, b in spans:
-                        ax.axvspan(a, b, color=colour, alpha=0.15, lw=0)
+                    # a strip per run along the bottom: where this limit acted
+                    low = SATURATION_STRIP * r
+                    for a, b in _intervals(run.response.saturation & bit, run.time):
+                        ax.axvspan(a, b, ymin=low, ymax=low + SATURATION_STRIP, color=colour, lw=0)
             if limit is not None:
                 for sign in (1, -1):
                     ax.axhline(sign * limit, color=LIMIT_COLOUR, lw=0.9, ls="--")
@@ -488,17 +513,19 @@ def time_histories(results: Results) -> list[Figure]:
             w = s.pitch_frequency
             ax.secondary_xaxis("top", functions=(lambda t, w=w: t / w, lambda t, w=w: t * w))
             ax.set_title("t, s", fontsize=8, loc="right")
-        flat[0].legend(loc="upper right", fontsize=7)
-        outcomes = ", ".join(f"{_run_label(r)}: {r.outcome}" for r in runs)
-        fig.suptitle(f"simulation {name}  ({outcomes})", fontsize=10)
-        fig.tight_layout()
+        handles, labels = flat[0].get_legend_handles_labels()
+        outcomes = [f"{label}: {run.outcome}" for label, run in zip(labels, runs, strict=True)]
+        fig.suptitle(f"simulation {name}", fontsize=10)
+        fig.legend(handles, outcomes, loc="upper center", ncol=3, bbox_to_anchor=(0.5, 0.965))
+        fig.tight_layout(rect=(0, 0, 1, 0.95))
         figures.append(
             Figure(
                 f"simulation-{_slug(name)}",
                 f"Simulation {name}",
                 "Time histories at each speed ratio; dashed grey lines are the actuator "
-                "limits, shaded bands the intervals where that limit acted (same colour as "
-                "the run).",
+                "limits; the coloured strips along the bottom of the flap, flap-rate and "
+                "hinge-moment panels mark where that limit acted (one strip per run, in its "
+                "colour).",
                 fig,
             )
         )
@@ -527,8 +554,9 @@ def kalman_estimates(results: Results) -> list[Figure]:
                 colour = RUN_COLOURS[r % len(RUN_COLOURS)]
                 true = run.response.states[:, index] * factor
                 estimate = run.response.estimates[:, index] * factor
-                ax.plot(run.time, true, color=colour, lw=1.0, label=f"{_run_label(run)} true")
-                ax.plot(run.time, estimate, color=colour, lw=1.0, ls="--", label="estimate")
+                label = f"{_run_label(run)} true"
+                ax.plot(*envelope(run.time, true), color=colour, lw=1.0, label=label)
+                ax.plot(*envelope(run.time, estimate), color=colour, lw=1.0, ls="--", label="estimate")
             ax.set_ylabel(ylabel)
         for ax in axes[1]:
             ax.set_xlabel("t̄ = ω_α t")

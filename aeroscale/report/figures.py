@@ -330,7 +330,7 @@ def root_locus(results: Results) -> Figure:
     return Figure(
         "root-locus",
         "Root locus",
-        "Eigenvalues of the aeroelastic system as V̄ grows (dots at each swept speed); the "
+        "Eigenvalues of the aeroelastic system as V̄ grows (upper half plane); the "
         "flutter root crosses Re λ = 0.",
         fig,
     )

@@ -243,3 +243,19 @@ def test_report_in_a_browser(runs, tmp_path):
     ink = (pixels.min(axis=2) < 0.9).mean()
     # a page of text and tables: some ink, far from all (blank ≈ 0, broken render ≈ 1)
     assert 0.02 < ink < 0.6, ink
+
+
+# --- every shipped case (slow: the dlm closed-loop cases take seconds each) ------------------
+
+SHIPPED = sorted(CASES.rglob("*.toml"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_every_shipped_case_gets_a_report(case, tmp_path):
+    """The default suite covers the two Theodorsen cases and the dlm closed loop (above)."""
+    _run(case, tmp_path / case.stem)
+    page = (tmp_path / case.stem / "report.html").read_text()
+    _self_contained(page)
+    assert page.count("<svg") >= 3  # V-g/V-f, root locus, RFA fit at least
+    assert "the figures need" not in page and "M = 0.000" not in page

@@ -146,7 +146,9 @@ def report(
     ] = None,
 ) -> None:
     """Write one self-contained HTML report of a run, study or similarity folder."""
-    from aeroscale.cli.reports import report_command  # not cli.report: that name is the error printer
+    from aeroscale.cli.reports import (
+        report_command,
+    )  # not cli.report: that name is the error printer
 
     raise typer.Exit(report_command(folder, output))
 

@@ -87,9 +87,7 @@ def run_case(
     return document
 
 
-def write_report(
-    case: Any, results: Any, folder: Path, path: Path, settings: list[str]
-) -> Path:
+def write_report(case: Any, results: Any, folder: Path, path: Path, settings: list[str]) -> Path:
     """``folder/report.html`` from the run in memory (nothing recomputed)."""
     import shlex
 

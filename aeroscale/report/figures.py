@@ -17,6 +17,7 @@ matplotlib is imported inside the builders (it costs about half a second).
 from __future__ import annotations
 
 import io
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -290,9 +291,7 @@ def _locus_axes(ax: Any, results: Results) -> None:
     ax.set_xlabel("Re λ / ω_α (growth rate)")
     ax.set_ylabel("Im λ / ω_α")
     hz = results.scales.pitch_frequency / (2 * math.pi)
-    ax.secondary_yaxis("right", functions=(lambda w: w * hz, lambda f: f / hz)).set_ylabel(
-        "f, Hz"
-    )
+    ax.secondary_yaxis("right", functions=(lambda w: w * hz, lambda f: f / hz)).set_ylabel("f, Hz")
     w = results.scales.pitch_frequency
     ax.secondary_xaxis("top", functions=(lambda s: s * w, lambda s: s / w)).set_xlabel("σ, 1/s")
 
@@ -345,9 +344,7 @@ def closed_loop_locus(results: Results) -> Figure | None:
     names = open_loop_names(results)
     closed = results.closed_loop_loci[0]
     fig, ax = plt.subplots(figsize=(10.0, 5.0))
-    _locus_panel(
-        ax, ol.locus.eigenvalues, names, {"ls": ":", "lw": 1.2}, " (no control)"
-    )
+    _locus_panel(ax, ol.locus.eigenvalues, names, {"ls": ":", "lw": 1.2}, " (no control)")
     if closed.eigenvalues.shape == ol.locus.eigenvalues.shape:
         closed_names = md.match_columns(closed.eigenvalues, ol.locus.eigenvalues, names)
     else:
@@ -454,7 +451,7 @@ def envelope(time: Any, values: Any, buckets: int = ENVELOPE_BUCKETS) -> tuple[A
         return time, values
     edges = np.linspace(0, time.size, buckets + 1).astype(int)
     keep = []
-    for start, stop in zip(edges[:-1], edges[1:], strict=True):
+    for start, stop in itertools.pairwise(edges):
         chunk = values[start:stop]
         pair = sorted((start + int(np.argmin(chunk)), start + int(np.argmax(chunk))))
         keep += pair
@@ -478,14 +475,20 @@ def time_histories(results: Results) -> list[Figure]:
     limits = Limits.from_settings(results.settings)
     s = results.scales
     figures = []
+    rate, moment, power = DEG * s.pitch_frequency, s.moment_per_span, s.power_per_span
     panels: list[tuple[str, Callable[[Any], Any], float | None, int]] = [
         ("plunge h, mm", lambda r: r.plunge * s.semichord * 1000.0, None, 0),
         ("pitch α, deg", lambda r: r.pitch * DEG, None, 0),
         ("flap β, deg", lambda r: r.flap * DEG, limits.deflection, SAT_DEFLECTION),
-        ("flap rate β̇, deg/s", lambda r: r.flap_rate * DEG * s.pitch_frequency, limits.rate, SAT_RATE),
-        ("hinge moment H, N·m/m", lambda r: r.hinge_moment * s.moment_per_span, limits.hinge_moment, SAT_HINGE),
-        ("power P, W/m", lambda r: r.power * s.power_per_span, None, 0),
-    ]  # fmt: skip
+        ("flap rate β̇, deg/s", lambda r: r.flap_rate * rate, limits.rate, SAT_RATE),
+        (
+            "hinge moment H, N·m/m",
+            lambda r: r.hinge_moment * moment,
+            limits.hinge_moment,
+            SAT_HINGE,
+        ),
+        ("power P, W/m", lambda r: r.power * power, None, 0),
+    ]
     for name, runs in _simulation_groups(results).items():
         fig, axes = plt.subplots(3, 2, figsize=(10.0, 8.5), sharex=True)
         flat = axes.ravel(order="F")
@@ -493,7 +496,9 @@ def time_histories(results: Results) -> list[Figure]:
             ax = flat[index]
             for r, run in enumerate(runs):
                 colour = RUN_COLOURS[r % len(RUN_COLOURS)]
-                ax.plot(*envelope(run.time, series(run)), lw=0.9, color=colour, label=_run_label(run))
+                ax.plot(
+                    *envelope(run.time, series(run)), lw=0.9, color=colour, label=_run_label(run)
+                )
                 if bit:
                     # a strip per run along the bottom: where this limit acted
                     low = SATURATION_STRIP * r
@@ -556,7 +561,9 @@ def kalman_estimates(results: Results) -> list[Figure]:
                 estimate = run.response.estimates[:, index] * factor
                 label = f"{_run_label(run)} true"
                 ax.plot(*envelope(run.time, true), color=colour, lw=1.0, label=label)
-                ax.plot(*envelope(run.time, estimate), color=colour, lw=1.0, ls="--", label="estimate")
+                ax.plot(
+                    *envelope(run.time, estimate), color=colour, lw=1.0, ls="--", label="estimate"
+                )
             ax.set_ylabel(ylabel)
         for ax in axes[1]:
             ax.set_xlabel("t̄ = ω_α t")

@@ -30,7 +30,9 @@ class FigureRecorder(RecorderProvider):
         path = Path(path)
         stem = path.with_suffix("")
         for figure in all_figures(results):
-            target = stem if figure.name == "vg-vf" else stem.with_name(f"{stem.name}-{figure.name}")
+            target = (
+                stem if figure.name == "vg-vf" else stem.with_name(f"{stem.name}-{figure.name}")
+            )
             figure.save(target)
             figure.close()
 

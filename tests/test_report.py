@@ -259,3 +259,45 @@ def test_every_shipped_case_gets_a_report(case, tmp_path):
     _self_contained(page)
     assert page.count("<svg") >= 3  # V-g/V-f, root locus, RFA fit at least
     assert "the figures need" not in page and "M = 0.000" not in page
+
+
+# --- study and similarity folders (fixtures in the documented formats) ----------------------
+
+FIXTURES = Path(__file__).parent / "fixtures" / "report"
+
+
+def test_study_report(tmp_path, capsys):
+    out = tmp_path / "study.html"
+    code, _, err = _cli(["report", str(FIXTURES / "study"), "-o", str(out)], capsys)
+    assert code == 0, err
+    page = out.read_text()
+    _self_contained(page)
+    assert "6 variants of flow.altitude" in page and "1 failed" in page
+    assert page.count("<svg") == 1 and "Flutter boundary" in page
+    assert "analysis failed: linear algebra failed" in page  # the failed variant's error
+    assert "2.3076" in page  # numbers shown to 5 digits, not all 17
+
+
+def test_similarity_report(tmp_path, capsys):
+    out = tmp_path / "similarity.html"
+    code, _, err = _cli(["report", str(FIXTURES / "similarity"), "-o", str(out)], capsys)
+    assert code == 0, err
+    page = out.read_text()
+    _self_contained(page)
+    for text in ("Ledger", "broken", "not-modelled", "model at full scale", "not held"):
+        assert text in page, text
+    assert page.count("<svg") == 2  # the outputs and the attribution charts
+    assert "time histories are not in similarity.json" in page
+
+
+def test_bad_study_and_similarity_files(tmp_path, capsys):
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "study.csv").write_text("")
+    code, _, err = _cli(["report", str(study)], capsys)
+    assert code == 2 and "study.csv: empty" in err
+    similarity = tmp_path / "similarity"
+    similarity.mkdir()
+    (similarity / "similarity.json").write_text('{"full": "a"}')
+    code, _, err = _cli(["report", str(similarity)], capsys)
+    assert code == 2 and "not a similarity document" in err

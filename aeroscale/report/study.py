@@ -1,0 +1,90 @@
+"""The pages of a study folder (``aeroscale sweep``) and a similarity folder
+(``aeroscale similarity``), from their documented files (docs/studies.md, docs/similarity.md)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+from aeroscale.report import figures as fg
+from aeroscale.report.folder import load_similarity, load_study
+from aeroscale.report.html import _environment, _figures_markup
+
+#: The first output column of study.csv; the varied keys come before it.
+FIRST_OUTPUT = "flutter_speed"
+#: Columns shown in the study table (the simulation columns stay in the CSV).
+SHOWN = re.compile(r"^(flutter_|divergence_|closed_loop@.*\.stable$|notes$|status$|error$)")
+
+
+def _version() -> str:
+    from aeroscale import __version__
+
+    return __version__
+
+
+def render_study(folder: Path) -> str:
+    """The HTML page of a study folder."""
+    header, rows = load_study(folder)
+    keys = header[: header.index(FIRST_OUTPUT)] if FIRST_OUTPUT in header else []
+    missing = []
+    if FIRST_OUTPUT not in header:
+        missing.append(f"study.csv has no {FIRST_OUTPUT} column: no flutter boundary")
+    figure = fg.study_boundary(keys, rows) if keys and FIRST_OUTPUT in header else None
+    columns = keys + [c for c in header[len(keys) :] if SHOWN.match(c)]
+    failed = [r for r in rows if r.get("status") not in (None, "", "ok")]
+    return str(
+        _environment()
+        .get_template("study.html.j2")
+        .render(
+            name=folder.name,
+            folder=str(folder),
+            keys=keys,
+            columns=columns,
+            rows=rows,
+            hidden=len(header) - len(columns),
+            failed=failed,
+            figures=_figures_markup([figure] if figure is not None else []),
+            missing=missing,
+            version=_version(),
+        )
+    )
+
+
+def render_similarity(folder: Path) -> str:
+    """The HTML page of a similarity folder."""
+    doc = load_similarity(folder)
+    missing = []
+    for key, why in (
+        ("groups", "no ledger (groups)"),
+        ("outputs", "no outputs"),
+        ("attribution", "no attribution (run without --no-attribution to have it)"),
+    ):
+        if not doc.get(key):
+            missing.append(why)
+    recordings = sorted(p.name for p in folder.glob("*.rrd"))
+    missing.append(
+        "the overlaid nondimensional time histories are not in similarity.json; "
+        + (
+            f"open them with 'aeroscale view {folder / recordings[0]}'"
+            if recordings
+            else "the folder has no recording (it was written with --no-record)"
+        )
+    )
+    built = [
+        fg.similarity_outputs(doc.get("outputs") or []),
+        fg.similarity_attribution(doc.get("attribution") or []),
+    ]
+    figures = _figures_markup([f for f in built if f is not None])
+    return str(
+        _environment()
+        .get_template("similarity.html.j2")
+        .render(
+            doc=doc,
+            folder=str(folder),
+            figures=figures,
+            missing=missing,
+            markdown=(folder / "similarity.md").is_file(),
+            version=_version(),
+        )
+    )

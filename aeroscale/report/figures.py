@@ -654,7 +654,7 @@ def study_boundary(keys: Sequence[str], rows: Sequence[dict[str, Any]]) -> Figur
             if spread < 1e-9:
                 factor = float(np.nanmedian(ratio))
                 ax.secondary_yaxis(
-                    "right", functions=(lambda v: v * factor, lambda v: v / factor)
+                    "right", functions=(lambda v, f=factor: v * f, lambda v, f=factor: v / f)
                 ).set_ylabel("V, m/s")
     axes[0].legend(loc="best")
     fig.suptitle("flutter boundary of the study")

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any
 
 from aeroscale.report import figures as fg
 from aeroscale.report.folder import load_similarity, load_study

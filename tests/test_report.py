@@ -17,20 +17,13 @@ import pytest
 
 from aeroscale.cli import main
 from tests.conftest import CASES
+from tests.test_cli import _cli
 
 FAST = {
     "hodges-pierce": CASES / "textbook" / "hodges_pierce.toml",
     "incompressible": CASES / "presente2001" / "incompressible.toml",
 }
 CONTROL = CASES / "presente2001" / "full_scale_control.toml"
-
-
-def _cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as exit_info:
-        main(argv)
-    out, err = capsys.readouterr()
-    code = exit_info.value.code
-    return (code if isinstance(code, int) else 1), out, err
 
 
 def _run(case: Path, folder: Path) -> None:

@@ -19,7 +19,7 @@ from __future__ import annotations
 import io
 import itertools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -414,9 +414,11 @@ class Limits:
     hinge_moment: float | None = None
 
     @classmethod
-    def from_settings(cls, settings: dict[str, Any]) -> Limits:
-        table = settings.get("actuator") if isinstance(settings, dict) else None
-        if not isinstance(table, dict):
+    def from_settings(cls, settings: Mapping[str, Any]) -> Limits:
+        """Limits of the resolved case (keys ``max_deflection``, ``max_rate``,
+        ``max_hinge_moment`` of ``[actuator]``, SI and radians)."""
+        table = settings.get("actuator") if isinstance(settings, Mapping) else None
+        if not isinstance(table, Mapping):
             return cls()
 
         def value(key: str, factor: float) -> float | None:

@@ -37,6 +37,7 @@ from aeroscale.model.simulation import (
     SAT_STOP,
     SimulationResult,
 )
+from aeroscale.report.figures import Limits  # the report's figures draw the same limits
 from aeroscale.results import Results
 from aeroscale_rerun._common import (
     PALETTE,
@@ -119,36 +120,6 @@ def log_simulations(rec: rr.RecordingStream, results: Results, layout: Layout) -
 
 # ---------------------------------------------------------------------------------------------
 # Closed-loop runs
-
-
-@dataclass(frozen=True)
-class Limits:
-    """Actuator limits for display: β_max in deg, dβ/dt max in deg/s, H_max in N·m/m.
-
-    Read from the resolved ``[actuator]`` table (SI, radians); ``None`` where not declared.
-    """
-
-    deflection: float | None = None
-    rate: float | None = None
-    hinge_moment: float | None = None
-
-    @classmethod
-    def from_settings(cls, settings: Mapping[str, Any]) -> Limits:
-        """Limits of the resolved case (keys ``max_deflection``, ``max_rate``,
-        ``max_hinge_moment`` of ``[actuator]``)."""
-        table = settings.get("actuator") if isinstance(settings, Mapping) else None
-        if not isinstance(table, Mapping):
-            return cls()
-
-        def value(key: str, factor: float) -> float | None:
-            item = table.get(key)
-            if isinstance(item, int | float) and not isinstance(item, bool) and item > 0:
-                return float(item) * factor
-            return None
-
-        return cls(
-            value("max_deflection", DEG), value("max_rate", DEG), value("max_hinge_moment", 1.0)
-        )
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 Usage: ``.venv/bin/python scripts/report_screenshots.py PAGE.html PREFIX``: writes
 ``docs/figures/PREFIX-<part>.png`` for each ``<h2 id=...>`` part of the page, 900 px wide,
-quantised to 256 colours to stay small.
+quantised to 256 colours (octree: the mode colours stay distinct) to stay small.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def main(page: Path, prefix: str) -> None:
             part = part.resize((900, int(part.height * scale)), Image.Resampling.LANCZOS)
             target = ROOT / "docs" / "figures" / f"{prefix}-{name}.png"
             target.parent.mkdir(exist_ok=True)
-            part.quantize(256).save(target, optimize=True)
+            part.quantize(256, method=Image.Quantize.FASTOCTREE).save(target, optimize=True)
             print(f"written: {target.relative_to(ROOT)} ({target.stat().st_size // 1024} KiB)")
 
 

@@ -294,3 +294,19 @@ def test_bad_study_and_similarity_files(tmp_path, capsys):
     (similarity / "similarity.json").write_text('{"full": "a"}')
     code, _, err = _cli(["report", str(similarity)], capsys)
     assert code == 2 and "not a similarity document" in err
+
+
+def test_report_of_a_real_sweep(tmp_path, capsys):
+    """The page of what ``aeroscale sweep`` writes (a fast Theodorsen study of two keys)."""
+    folder = tmp_path / "study"
+    case = str(FAST["incompressible"])
+    argv = ["sweep", case, "--vary", "section.mass_ratio=10:40:3", "--no-record"]
+    argv += ["--vary", "section.pitch.static_moment=0.1:0.3:2", "-o", str(folder)]
+    code, _, err = _cli(argv, capsys)
+    assert code == 0, err
+    code, _, err = _cli(["report", str(folder)], capsys)
+    assert code == 0, err
+    page = (folder / "report.html").read_text()
+    _self_contained(page)
+    assert "6 variants of section.mass_ratio, section.pitch.static_moment" in page
+    assert page.count("<svg") == 1  # one boundary figure, a panel per key

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, cast
 
-from aeroscale.case.compose import Composition, Modifier, compose, compose_text
+from aeroscale.case.compose import Composition, Modifier, Transform, compose, compose_text
 from aeroscale.case.model import Case, ResolvedProvider
 from aeroscale.case.problems import ProblemCollector, show
 from aeroscale.case.schema import (
@@ -63,7 +63,9 @@ def load_case(
     PluginError
         If a requested kind is claimed by two plugins.
     """
-    return validate_composition(compose(path, modifiers), registry, Path(path))
+    registry = _registry(registry)
+    composition = compose(path, modifiers, case_transforms(registry))
+    return validate_composition(composition, registry, Path(path))
 
 
 def load_case_text(
@@ -76,7 +78,26 @@ def load_case_text(
 ) -> Case:
     """Validate case-file source text (see :func:`load_case`); ``extends`` is relative to
     ``path``'s folder (the working folder without one)."""
-    return validate_composition(compose_text(text, label, path, modifiers), registry, path)
+    registry = _registry(registry)
+    composition = compose_text(text, label, path, modifiers, case_transforms(registry))
+    return validate_composition(composition, registry, path)
+
+
+def _registry(registry: Registry | None) -> Registry:
+    if registry is None:
+        from aeroscale.plugins import default_registry
+
+        registry = default_registry()
+    return registry
+
+
+def case_transforms(registry: Registry | None = None) -> tuple[Transform, ...]:
+    """The loader's steps run before each derived file's tables merge (the ``transforms`` of
+    :func:`aeroscale.case.compose.compose`): ``[scaling]``, whose scaled values come before
+    the file's own (:mod:`aeroscale.scaling.transform`)."""
+    from aeroscale.scaling.transform import scaling_transform
+
+    return (scaling_transform(_registry(registry)),)
 
 
 def validate_composition(
@@ -84,16 +105,19 @@ def validate_composition(
 ) -> Case:
     """Validate a composed document (:mod:`aeroscale.case.compose`) into a :class:`Case`.
 
-    For many variants of one case, read its chain once and compose each variant::
+    For many variants of one case, read its chain once and compose each variant, with the
+    loader's steps (a ``[scaling]`` model needs them)::
 
         layers = read_chain(parse_layer(read_text(path, label), label, path))
-        case = validate_composition(compose_layers(layers, modifiers), registry, path)
+        composition = compose_layers(layers, modifiers, case_transforms(registry))
+        case = validate_composition(composition, registry, path)
     """
-    if registry is None:
-        from aeroscale.plugins import default_registry
+    from aeroscale.scaling.transform import unapplied_scaling
 
-        registry = default_registry()
+    registry = _registry(registry)
     collector = ProblemCollector.for_composition(composition)
+    for key, message, hint in unapplied_scaling(composition):
+        collector.add(message, ("scaling",), key, hint)
     return _resolve(composition, collector, registry, path)
 
 

@@ -178,6 +178,46 @@ def sweep(
 
 
 @app.command()
+def scale(
+    full: Annotated[
+        Path,
+        typer.Argument(help="The full-scale case file (TOML).", show_default=False, metavar="FULL"),
+    ],
+    output: Annotated[
+        Path, typer.Option("--output", "-o", help="The model's case file to write (.toml).")
+    ],
+    length: Annotated[
+        str | None, typer.Option("--length", help='Length factor model:full, e.g. "1:6".')
+    ] = None,
+    preset: Annotated[
+        str | None,
+        typer.Option("--preset", help="mach, geometric, froude, heavy-gas (or a plugin's)."),
+    ] = None,
+    velocity: Annotated[
+        str | None, typer.Option("--velocity", help="Velocity factor (no preset, or free).")
+    ] = None,
+    density: Annotated[
+        str | None, typer.Option("--density", help="Density factor (no preset, or free).")
+    ] = None,
+    gas: Annotated[
+        str | None, typer.Option("--gas", help="Test gas of --preset heavy-gas (r134a).")
+    ] = None,
+    damping: Annotated[
+        str,
+        typer.Option("--damping", help="kept (ζ is a Π group) or eq26 (the paper's Eq. 26)."),
+    ] = "kept",
+    name: Annotated[str | None, typer.Option("--name", help="[case] name of the model.")] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace MODEL.toml if it exists.")
+    ] = False,
+) -> None:
+    """Write the case file of a scaled model: it extends FULL and has a [scaling] table."""
+    from aeroscale.cli.scale import scale_command
+
+    scale_command(full, output, length, preset, velocity, density, gas, damping, name, force)
+
+
+@app.command()
 def plugins() -> None:
     """List every provider kind with its plugin and version, and plugins that failed."""
     from aeroscale.cli.plugins import plugins_command
@@ -223,3 +263,68 @@ def view(
     from aeroscale.cli.view import view_command
 
     view_command(recording)
+
+
+@app.command()
+def similarity(
+    full: Annotated[Path, typer.Argument(help="The full-scale case file.", show_default=False)],
+    model: Annotated[
+        Path | None,
+        typer.Argument(help="The model case file (leave out with --series).", show_default=False),
+    ] = None,
+    json_only: Annotated[
+        bool, typer.Option("--json", help="Print the similarity document on stdout, nothing else.")
+    ] = False,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "--output", "-o", help="Output folder (default: runs/similarity-<full>-<model>)."
+        ),
+    ] = None,
+    rtol: Annotated[
+        float | None,
+        typer.Option(
+            "--rtol", help="Relative tolerance of 'held' (default 1e-6).", show_default=False
+        ),
+    ] = None,
+    attribution: Annotated[
+        bool,
+        typer.Option(
+            "--attribution/--no-attribution",
+            help="Rerun the model with each broken group restored (shares, sensitivities).",
+        ),
+    ] = True,
+    record: Annotated[
+        bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
+    ] = True,
+    series: Annotated[
+        bool, typer.Option("--series", help="Scale FULL by each --length and fit log-log slopes.")
+    ] = False,
+    length: Annotated[
+        str | None,
+        typer.Option(
+            "--length", help="Series length scales, e.g. 1,1:2,1:4,1:6,1:10.", show_default=False
+        ),
+    ] = None,
+    preset: Annotated[
+        str | None,
+        typer.Option(
+            "--preset", help="Scaling preset of the series (default mach).", show_default=False
+        ),
+    ] = None,
+) -> None:
+    """Run a full-scale case and its model (or a scaled series); compare output by output."""
+    from aeroscale.cli.similarity import similarity_command
+
+    similarity_command(
+        full,
+        model,
+        json_only=json_only,
+        output=output,
+        rtol=rtol,
+        attribution=attribution,
+        record=record,
+        series=series,
+        length=length,
+        preset=preset,
+    )

@@ -717,6 +717,17 @@ def similarity_attribution(attribution: Sequence[dict[str, Any]]) -> Figure | No
         left_pos += np.maximum(values, 0)
         left_neg += np.minimum(values, 0)
     ax.axvline(1.0, color="k", lw=0.7, ls="--")
+    low, high = ATTRIBUTION_RANGE
+    ax.set_xlim(low, high)
+    for i, output in enumerate(outputs):
+        # shares far outside [0, 1] (interactions between groups): the value is written
+        values = [share.get((output, g), 0.0) for g in groups]
+        if min(values) < low or max(values) > high:
+            text = ", ".join(f"{g} {v:+.3g}" for g, v in zip(groups, values, strict=True))
+            ax.text(
+                high, i, f" beyond the axis: {text}", fontsize=6, va="center", ha="right",
+                bbox={"fc": "white", "ec": "none", "alpha": 0.85, "pad": 1},
+            )  # fmt: skip
     ax.set_yticks(y, outputs, fontsize=7)
     ax.invert_yaxis()
     ax.set_xlabel("share of the discrepancy ln(ŷ_model / y_full) removed by restoring the group")
@@ -729,3 +740,48 @@ def similarity_attribution(attribution: Sequence[dict[str, Any]]) -> Figure | No
         "broken group alone removes; the residual is what single restorations do not explain.",
         fig,
     )
+
+
+#: x range of the attribution chart (a share outside it is written beside its bar).
+ATTRIBUTION_RANGE = (-1.5, 2.5)
+
+#: Panels of the similarity overlay: variable of the recording, axis label.
+SIMILARITY_PANELS = (
+    ("plunge", "ξ = h/b"),
+    ("pitch", "α, rad"),
+    ("flap", "β, rad"),
+    ("flap_rate", "β̇/ω_α"),
+    ("hinge_moment", "H̄"),
+)
+
+
+def similarity_histories(histories: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[Figure]:
+    """Full scale (solid) and model (dashed) nondimensional histories, one figure per run."""
+    plt = _pyplot()
+    figures = []
+    for run, variables in histories.items():
+        panels = [(v, label) for v, label in SIMILARITY_PANELS if v in variables]
+        if not panels:
+            continue
+        fig, axes = plt.subplots(len(panels), 1, figsize=(9.0, 1.7 * len(panels) + 0.8))
+        axes = np.atleast_1d(axes)
+        for ax, (variable, label) in zip(axes, panels, strict=True):
+            for side, style, colour in (("full", "-", MODE_COLOURS[0]), ("model", "--", "k")):
+                if side in variables[variable]:
+                    t, y = variables[variable][side]
+                    ax.plot(*envelope(t, y), style, color=colour, lw=1.0, label=side)
+            ax.set_ylabel(label)
+        axes[0].legend(loc="upper right", labels=["full scale", "model"])
+        axes[-1].set_xlabel("t̄ = ω_α t")
+        fig.suptitle(f"{run}: full scale (solid) and model (dashed), nondimensional")
+        fig.tight_layout()
+        figures.append(
+            Figure(
+                f"similarity-{_slug(run)}",
+                f"Time histories, {run}",
+                "Both cases' nondimensional histories overlaid (read back from the folder's "
+                "recording); a similar model draws over the full scale.",
+                fig,
+            )
+        )
+    return figures

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import Any
 
 from aeroscale.report import figures as fg
 from aeroscale.report.folder import load_similarity, load_study
@@ -61,27 +62,39 @@ def render_similarity(folder: Path) -> str:
     ):
         if not doc.get(key):
             missing.append(why)
-    recordings = sorted(p.name for p in folder.glob("*.rrd"))
-    missing.append(
-        "the overlaid nondimensional time histories are not in similarity.json; "
-        + (
-            f"open them with 'aeroscale view {folder / recordings[0]}'"
-            if recordings
-            else "the folder has no recording (it was written with --no-record)"
+    recordings = sorted(folder.glob("*.rrd"))
+    histories: Any = {}
+    if recordings:
+        from aeroscale.report.recording import similarity_histories
+
+        try:
+            histories = similarity_histories(recordings[0])
+        except (OSError, ValueError, RuntimeError) as exc:
+            missing.append(f"{recordings[0].name} could not be read ({exc}): no time histories")
+        if not histories:
+            missing.append(f"{recordings[0].name} holds no overlaid time histories")
+    else:
+        missing.append(
+            "no overlaid time histories: similarity.json does not hold them and the folder "
+            "has no recording (it was written with --no-record)"
         )
-    )
+    order = {"broken": 0, "not-modelled": 1, "kept": 2}
+    groups = sorted(doc.get("groups") or [], key=lambda g: order.get(str(g.get("status")), 3))
     built = [
         fg.similarity_outputs(doc.get("outputs") or []),
         fg.similarity_attribution(doc.get("attribution") or []),
     ]
     figures = _figures_markup([f for f in built if f is not None])
+    history_figures = _figures_markup(fg.similarity_histories(histories))
     return str(
         _environment()
         .get_template("similarity.html.j2")
         .render(
             doc=doc,
+            groups=groups,
             folder=str(folder),
             figures=figures,
+            histories=history_figures,
             missing=missing,
             markdown=(folder / "similarity.md").is_file(),
             version=_version(),

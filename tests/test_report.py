@@ -310,3 +310,32 @@ def test_report_of_a_real_sweep(tmp_path, capsys):
     _self_contained(page)
     assert "6 variants of section.mass_ratio, section.pitch.static_moment" in page
     assert page.count("<svg") == 1  # one boundary figure, a panel per key
+
+
+def test_similarity_time_histories_from_the_recording(tmp_path, capsys):
+    """The overlay is read back from the folder's recording, written here by the recorder
+    ``aeroscale similarity`` uses, with known histories."""
+    import numpy as np
+
+    from aeroscale_rerun.recorder import RerunRecorder
+
+    folder = tmp_path / "similarity"
+    shutil.copytree(FIXTURES / "similarity", folder)
+    t = np.linspace(0.0, 30.0, 301)
+    series = {"t_bar": t, **{v: np.sin(t) for v in ("plunge", "pitch", "flap", "flap_rate")}}
+    series["hinge_moment"] = np.cos(t)
+    histories = {"full": {"case-I@1": series}, "model": {"case-I@1": {**series, "pitch": 0 * t}}}
+    RerunRecorder().record_similarity("test", histories, {"Ledger": "x"}, folder / "s.rrd")
+    from aeroscale.report.recording import similarity_histories
+
+    read = similarity_histories(folder / "s.rrd")
+    (run,) = read
+    full_t, full_pitch = read[run]["pitch"]["full"]
+    np.testing.assert_allclose(full_t, t, atol=1e-9)  # t̄ stored as a duration in ns
+    np.testing.assert_allclose(full_pitch, np.sin(t), rtol=1e-12)
+    np.testing.assert_array_equal(read[run]["pitch"]["model"][1], 0.0)
+    code, _, err = _cli(["report", str(folder)], capsys)
+    assert code == 0, err
+    page = (folder / "report.html").read_text()
+    assert page.count("<svg") == 3 and "Time histories, " in page
+    assert "no overlaid time histories" not in page

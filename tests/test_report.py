@@ -316,7 +316,6 @@ def test_similarity_time_histories_from_the_recording(tmp_path, capsys):
     """The overlay is read back from the folder's recording, written here by the recorder
     ``aeroscale similarity`` uses, with known histories."""
     import numpy as np
-
     from aeroscale_rerun.recorder import RerunRecorder
 
     folder = tmp_path / "similarity"

@@ -721,9 +721,9 @@ def similarity_attribution(attribution: Sequence[dict[str, Any]]) -> Figure | No
     ax.set_xlim(low, high)
     for i, output in enumerate(outputs):
         # shares far outside [0, 1] (interactions between groups): the value is written
-        values = [share.get((output, g), 0.0) for g in groups]
-        if min(values) < low or max(values) > high:
-            text = ", ".join(f"{g} {v:+.3g}" for g, v in zip(groups, values, strict=True))
+        shares = [share.get((output, g), 0.0) for g in groups]
+        if min(shares) < low or max(shares) > high:
+            text = ", ".join(f"{g} {v:+.3g}" for g, v in zip(groups, shares, strict=True))
             ax.text(
                 high, i, f" beyond the axis: {text}", fontsize=6, va="center", ha="right",
                 bbox={"fc": "white", "ec": "none", "alpha": 0.85, "pad": 1},

@@ -280,7 +280,7 @@ def test_similarity_report(tmp_path, capsys):
     for text in ("Ledger", "broken", "not-modelled", "model at full scale", "not held"):
         assert text in page, text
     assert page.count("<svg") == 2  # the outputs and the attribution charts
-    assert "time histories are not in similarity.json" in page
+    assert "no overlaid time histories: similarity.json does not hold them" in page
 
 
 def test_bad_study_and_similarity_files(tmp_path, capsys):

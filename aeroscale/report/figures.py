@@ -271,7 +271,12 @@ def _locus_panel(
     ax: Any, eigenvalues: Any, names: md.ModeNames, style: dict[str, Any], label_suffix: str
 ) -> None:
     shown: set[str] = set()
-    for j, name in enumerate(names.names):
+    # legend order: plunge, pitch, flap, further modes, then the lag roots
+    order = sorted(
+        range(len(names.names)), key=lambda j: _mode_order(names.names[j], names.structural)
+    )
+    for j in order:
+        name = names.names[j]
         roots = eigenvalues[:, j]
         keep = np.isfinite(roots) & (roots.imag >= -md.REAL_ROOT)
         if name == md.CONJUGATE or not np.any(keep):

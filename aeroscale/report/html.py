@@ -163,8 +163,6 @@ def _number(value: Any, spec: str = ".4g") -> str:
 
 
 def _figures_markup(figures: Sequence[Any]) -> list[dict[str, Any]]:
-    from markupsafe import Markup
-
     out = []
     for figure in figures:
         out.append(
@@ -172,7 +170,7 @@ def _figures_markup(figures: Sequence[Any]) -> list[dict[str, Any]]:
                 "name": figure.name,
                 "title": figure.title,
                 "caption": figure.caption,
-                "svg": Markup(figure.svg()),
+                "svg": figure.svg(),  # our own SVG: the template marks it safe
             }
         )
         figure.close()

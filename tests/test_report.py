@@ -338,3 +338,21 @@ def test_similarity_time_histories_from_the_recording(tmp_path, capsys):
     page = (folder / "report.html").read_text()
     assert page.count("<svg") == 3 and "Time histories, " in page
     assert "no overlaid time histories" not in page
+
+
+def test_crossings_are_shown_when_the_document_has_them(runs, tmp_path, capsys):
+    """``open_loop.crossings`` (DESIGN.md §6, second round): a table, and circles on V-g."""
+    folder = tmp_path / "crossings"
+    shutil.copytree(runs["incompressible"], folder)
+    document = json.loads((folder / "results.json").read_text())
+    flutter = document["open_loop"]["flutter"]
+    document["open_loop"]["crossings"] = [
+        {"speed": flutter["speed"], "frequency_ratio": 0.567, "mach": 0.705, "mode": 3,
+         "direction": "destabilising"},
+        {"speed": 4.2, "frequency_ratio": 0.9, "mach": 1.2, "mode": 1, "direction": "stabilising"},
+    ]  # fmt: skip
+    (folder / "results.json").write_text(json.dumps(document))
+    code, _, err = _cli(["report", str(folder)], capsys)
+    assert code == 0, err
+    page = (folder / "report.html").read_text()
+    assert "All crossings of g = 0" in page and "stabilising" in page and "4.2000" in page

@@ -81,7 +81,12 @@ def run(
         bool, typer.Option("--record/--no-record", help="Write the Rerun recording.")
     ] = True,
     figures: Annotated[
-        bool, typer.Option("--figures", help="Also write static PNG figures (matplotlib).")
+        bool,
+        typer.Option("--figures", help="Also write the report's figures as PNG and SVG files."),
+    ] = False,
+    report: Annotated[
+        bool,
+        typer.Option("--report", help="Also write report.html (one self-contained page)."),
     ] = False,
 ) -> None:
     """Run cases: stability, control and simulations; write results.json and a recording.
@@ -90,7 +95,7 @@ def run(
     """
     from aeroscale.cli.run import run_command
 
-    raise typer.Exit(run_command(cases, output, json_only, record, figures, settings))
+    raise typer.Exit(run_command(cases, output, json_only, record, figures, settings, report))
 
 
 @app.command()
@@ -108,46 +113,6 @@ def check(
     from aeroscale.cli.check import check_command
 
     raise typer.Exit(check_command(cases, settings, origins))
-
-
-@app.command()
-def scale(
-    full: Annotated[
-        Path,
-        typer.Argument(help="The full-scale case file (TOML).", show_default=False, metavar="FULL"),
-    ],
-    output: Annotated[
-        Path, typer.Option("--output", "-o", help="The model's case file to write (.toml).")
-    ],
-    length: Annotated[
-        str | None, typer.Option("--length", help='Length factor model:full, e.g. "1:6".')
-    ] = None,
-    preset: Annotated[
-        str | None,
-        typer.Option("--preset", help="mach, geometric, froude, heavy-gas (or a plugin's)."),
-    ] = None,
-    velocity: Annotated[
-        str | None, typer.Option("--velocity", help="Velocity factor (no preset, or free).")
-    ] = None,
-    density: Annotated[
-        str | None, typer.Option("--density", help="Density factor (no preset, or free).")
-    ] = None,
-    gas: Annotated[
-        str | None, typer.Option("--gas", help="Test gas of --preset heavy-gas (r134a).")
-    ] = None,
-    damping: Annotated[
-        str,
-        typer.Option("--damping", help="kept (ζ is a Π group) or eq26 (the paper's Eq. 26)."),
-    ] = "kept",
-    name: Annotated[str | None, typer.Option("--name", help="[case] name of the model.")] = None,
-    force: Annotated[
-        bool, typer.Option("--force", help="Replace MODEL.toml if it exists.")
-    ] = False,
-) -> None:
-    """Write the case file of a scaled model: it extends FULL and has a [scaling] table."""
-    from aeroscale.cli.scale import scale_command
-
-    scale_command(full, output, length, preset, velocity, density, gas, damping, name, force)
 
 
 @app.command()
@@ -213,6 +178,46 @@ def sweep(
 
 
 @app.command()
+def scale(
+    full: Annotated[
+        Path,
+        typer.Argument(help="The full-scale case file (TOML).", show_default=False, metavar="FULL"),
+    ],
+    output: Annotated[
+        Path, typer.Option("--output", "-o", help="The model's case file to write (.toml).")
+    ],
+    length: Annotated[
+        str | None, typer.Option("--length", help='Length factor model:full, e.g. "1:6".')
+    ] = None,
+    preset: Annotated[
+        str | None,
+        typer.Option("--preset", help="mach, geometric, froude, heavy-gas (or a plugin's)."),
+    ] = None,
+    velocity: Annotated[
+        str | None, typer.Option("--velocity", help="Velocity factor (no preset, or free).")
+    ] = None,
+    density: Annotated[
+        str | None, typer.Option("--density", help="Density factor (no preset, or free).")
+    ] = None,
+    gas: Annotated[
+        str | None, typer.Option("--gas", help="Test gas of --preset heavy-gas (r134a).")
+    ] = None,
+    damping: Annotated[
+        str,
+        typer.Option("--damping", help="kept (ζ is a Π group) or eq26 (the paper's Eq. 26)."),
+    ] = "kept",
+    name: Annotated[str | None, typer.Option("--name", help="[case] name of the model.")] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace MODEL.toml if it exists.")
+    ] = False,
+) -> None:
+    """Write the case file of a scaled model: it extends FULL and has a [scaling] table."""
+    from aeroscale.cli.scale import scale_command
+
+    scale_command(full, output, length, preset, velocity, density, gas, damping, name, force)
+
+
+@app.command()
 def plugins() -> None:
     """List every provider kind with its plugin and version, and plugins that failed."""
     from aeroscale.cli.plugins import plugins_command
@@ -226,6 +231,28 @@ def schema() -> None:
     from aeroscale.cli.schema import schema_command
 
     schema_command()
+
+
+@app.command()
+def report(
+    folder: Annotated[
+        Path,
+        typer.Argument(
+            help="An output folder of 'aeroscale run', 'sweep' or 'similarity'.",
+            show_default=False,
+        ),
+    ],
+    output: Annotated[
+        Path | None,
+        typer.Option("--output", "-o", help="The HTML file (default: FOLDER/report.html)."),
+    ] = None,
+) -> None:
+    """Write one self-contained HTML report of a run, study or similarity folder."""
+    from aeroscale.cli.reports import (
+        report_command,
+    )  # not cli.report: that name is the error printer
+
+    raise typer.Exit(report_command(folder, output))
 
 
 @app.command()

@@ -243,6 +243,31 @@ def test_base_is_a_directory(tmp_path):
     assert line.startswith(f"{tmp_path / 'a.toml'}:2: extends: ")
 
 
+def test_base_is_a_loop_of_symbolic_links(tmp_path):
+    # Path.resolve raises on a loop of links: it must be a located case error, not a traceback
+    (tmp_path / "x").symlink_to(tmp_path / "y")
+    (tmp_path / "y").symlink_to(tmp_path / "x")
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "x"\n')
+    assert line.startswith(f"{tmp_path / 'a.toml'}:2: extends: base case 'x' not found")
+
+
+@pytest.mark.parametrize("as_base", [True, False])
+def test_an_endless_file_is_refused_unread(tmp_path, monkeypatch, as_base):
+    # /dev/zero never ends: reading it whole would hang. A file larger than the cap (lowered
+    # here so the test writes only a few bytes) is refused, as a base or as the named case.
+    import aeroscale.case.compose as compose_module
+
+    monkeypatch.setattr(compose_module, "MAX_CASE_BYTES", 64)
+    (tmp_path / "big.toml").write_text("schema = 1\n" + "# padding\n" * 20)
+    if as_base:
+        line = _refused(tmp_path, "a", a='schema = 1\nextends = "big.toml"\n')
+        assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
+    else:
+        lines, _ = _problems(tmp_path / "big.toml")
+        (line,) = lines
+    assert line.startswith(f"{tmp_path / 'big.toml'}: larger than 0 MiB: not a case file")
+
+
 def test_base_is_not_toml(tmp_path):
     (tmp_path / "notes.txt").write_text("this is = not [toml\n")
     line = _refused(tmp_path, "a", a='schema = 1\nextends = "notes.txt"\n')

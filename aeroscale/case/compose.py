@@ -214,10 +214,25 @@ def locate(
 # --------------------------------------------------------------------------------- reading
 
 
+#: A case file is a few kilobytes; anything larger than this is refused unread, so that a
+#: device (``/dev/zero``) or a stray data file named as a case cannot hang or exhaust memory.
+MAX_CASE_BYTES = 16 * 1024 * 1024
+
+
 def read_text(path: Path, label: str, via: tuple[str, ...] = ()) -> str:
     """The text of a case file; a problem names ``label`` (and ``via``, for a base)."""
     try:
-        return path.read_bytes().decode("utf-8-sig")  # a byte-order mark is not TOML
+        with path.open("rb") as stream:  # a pipe (``<(...)``) is read like a file
+            data = stream.read(MAX_CASE_BYTES + 1)
+        if len(data) > MAX_CASE_BYTES:
+            problem = Problem(
+                f"larger than {MAX_CASE_BYTES // 2**20} MiB: not a case file",
+                file=label,
+                hint="name a .toml case file",
+                via=via,
+            )
+            raise CaseError([problem])
+        return data.decode("utf-8-sig")  # a byte-order mark is not TOML
     except FileNotFoundError:
         problem = Problem("no such file", file=label, hint="check the path", via=via)
     except UnicodeDecodeError as exc:
@@ -281,7 +296,7 @@ def read_chain(top: Layer) -> list[Layer]:
         not a case file (no ``schema``) or one of another schema; each names the whole chain.
     """
     layers = [top]
-    seen: list[Path] = [top.path.resolve()] if top.path is not None else []
+    seen: list[Path] = [_resolved(top.path)] if top.path is not None else []
     while layers[-1].extends is not None:
         derived = layers[-1]
         chain = [layer.label for layer in layers]
@@ -299,7 +314,7 @@ def read_chain(top: Layer) -> list[Layer]:
         base_path = base_dir / target
         label_dir = os.path.dirname(derived.label)
         label = os.path.normpath(os.path.join(label_dir, target)) if label_dir else target
-        resolved = base_path.resolve()
+        resolved = _resolved(base_path)
         if resolved in seen:
             where = seen.index(resolved)
             cycle = [*chain, layers[where].label]
@@ -352,6 +367,15 @@ def read_chain(top: Layer) -> list[Layer]:
         layers.append(layer)
         seen.append(resolved)
     return layers
+
+
+def _resolved(path: Path) -> Path:
+    """``path`` made absolute with its symbolic links followed; a loop of links (which
+    ``Path.resolve`` raises on) is left unresolved, and reading the file reports it."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):
+        return Path(os.path.abspath(path))
 
 
 def _refused(derived: Layer, message: str, hint: str, files: list[str]) -> CaseError:

@@ -532,6 +532,27 @@ def test_scale_bad_options_are_usage_errors(tmp_path, capsys, options, message) 
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        # a mass of (1e200)³ · 1e-200² overflows: the pitch frequency 1e-400 underflows to 0
+        (["--length", "1e200", "--velocity", "1e-200"], "scale section.pitch.frequency by 0"),
+        # each factor is a valid number, but H_max × (1e-200)² is 0 in floating point
+        (["--length", "1e-200", "--preset", "mach"], "scale actuator.max_hinge_moment by 0"),
+    ],
+)
+def test_factors_that_leave_the_float_range_are_refused(tmp_path, capsys, options, message):
+    out = tmp_path / "model.toml"
+    code, _, err = _cli(["scale", str(FULL_CONTROL), *options, "-o", str(out)], capsys)
+    assert code == 4, err
+    assert message in err and "outside the range" in err and "Traceback" not in err
+    assert not list(tmp_path.iterdir())
+    # the same factors in a case file: a case error at the [scaling] table's line
+    path = _model(tmp_path, FULL_CONTROL, 'kind = "similarity"\nlength = 1e200\nvelocity = 1e-200')
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 2 and f"{path}:7: [scaling] the factors scale" in err, err
+
+
 def test_scaling_without_extends_is_refused(tmp_path, capsys) -> None:
     from tests.conftest import FULL_CASES
 

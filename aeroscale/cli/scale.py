@@ -64,18 +64,22 @@ def scale_command(
     if damping != "kept":
         table["damping"] = damping
     model_name = name or f"{full.name}-{preset or 'scaled'}-{_ratio_text(length)}"
-    text = scaled_case_text(
-        full_path,
-        rule,
-        preset,
-        scaling_table=table,
-        output_path=output,
-        name=model_name,
-        description=f"Scaled model of {full.name} ({preset or 'explicit factors'}, "
-        f"length {length}).",
-        damping=damping,
-        full=full,
-    )
+    try:
+        text = scaled_case_text(
+            full_path,
+            rule,
+            preset,
+            scaling_table=table,
+            output_path=output,
+            name=model_name,
+            description=f"Scaled model of {full.name} ({preset or 'explicit factors'}, "
+            f"length {length}).",
+            damping=damping,
+            full=full,
+        )
+    except ScalingError as exc:  # a scaled value out of range: the factors are the cause
+        given = " ".join(f"--{k} {v}" for k, v in options.items() if v is not None)
+        raise UsageError(f"{given}: {exc} ({exc.hint})") from None
     # The file must load as written before it is written (nothing half-made is left behind).
     model = load_case_text(text, str(output), output.resolve(), registry)
     broken = [

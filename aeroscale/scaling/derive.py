@@ -14,6 +14,7 @@ model; it breaks the ζ group whenever the frequency changes
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -25,7 +26,7 @@ from aeroscale.scaling.dimensions import (
     is_number,
     table_models,
 )
-from aeroscale.scaling.rules import Factors, Rule, SimilarityRule
+from aeroscale.scaling.rules import Factors, Rule, ScalingError, SimilarityRule
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -81,6 +82,8 @@ def scaled_document(
     ------
     ValueError
         For an unknown ``damping``.
+    ScalingError
+        If a scaled value overflows to infinity or underflows to zero.
     CaseError
         If ``full`` is a document that does not validate.
     """
@@ -98,6 +101,7 @@ def scaled_document(
         if factor == 1.0:
             continue
         model = float(item.value) * factor
+        _check_range(item.key, float(item.value), model, factor, item.unit)
         _set(document, item.path, model)
         values.append(ScaledValue(item.key, item.path, float(item.value), model, factor, item.unit))
     if damping == "eq26":
@@ -112,6 +116,18 @@ def scaled_document(
                 )
             )
     return ScaledDocument(document, tuple(values), rule.factors)
+
+
+def _check_range(key: str, full: float, model: float, factor: float, unit: str) -> None:
+    """Refuse a scaled value that left the range of floating-point numbers (factors far
+    from 1: a length of 1e200 and a velocity of 1e-200 give a mass of 1e600)."""
+    if math.isfinite(model) and (model != 0.0 or full == 0.0) and 0.0 < factor < math.inf:
+        return
+    raise ScalingError(
+        f"the factors scale {key} by {factor:.3g} ({full:.6g} {unit} -> {model:.3g} {unit}), "
+        "outside the range of floating-point numbers",
+        hint="use factors nearer 1",
+    )
 
 
 def resolve_document(document: dict[str, Any], registry: Registry | None = None) -> Case:

@@ -87,7 +87,10 @@ class Factors:
             (self.density, self.length, self.velocity), factor_exponents(dimension), strict=True
         ):
             if exponent:
-                factor *= base ** float(exponent)
+                try:
+                    factor *= base ** float(exponent)
+                except OverflowError:  # e.g. (1e200)**2: the caller refuses a factor of inf
+                    factor *= math.inf
         return factor
 
 

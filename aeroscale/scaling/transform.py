@@ -21,6 +21,7 @@ from aeroscale.errors import CaseError, Problem
 if TYPE_CHECKING:
     from aeroscale.case.compose import Composition, Layer, Transform
     from aeroscale.registry import Registry
+    from aeroscale.scaling.rules import ScalingError
 
 SCALING = "scaling"
 
@@ -80,23 +81,11 @@ def apply_scaling(
     try:
         rule = scaling_rule(settings, full.scales, registry)
     except ScalingError as exc:
-        key = exc.key or "preset"
-        path = (SCALING, key) if key in table else (SCALING,)
-        origin = locate(layer.origins, path, fallback)
-        raise CaseError(
-            [
-                Problem(
-                    str(exc),
-                    file=origin.file,
-                    line=origin.line,
-                    section=SCALING,
-                    key=key,
-                    hint=exc.hint,
-                    via=origin.via,
-                )
-            ]
-        ) from None
-    scaled = scaled_document(full, rule, damping=settings.damping)
+        raise _located(exc, exc.key or "preset", table, layer) from None
+    try:
+        scaled = scaled_document(full, rule, damping=settings.damping)
+    except ScalingError as exc:  # a scaled value out of range: the table's line
+        raise _located(exc, exc.key, table, layer) from None
     document = copy.deepcopy(composition.document)
     origins = dict(composition.origins)
     derived = locate(layer.origins, (SCALING,), fallback)
@@ -114,6 +103,28 @@ def apply_scaling(
         node[value.path[-1]] = value.model
         origins[value.path] = derived
     return Composition(document, origins, composition.chain)
+
+
+def _located(exc: ScalingError, key: str | None, table: dict[str, Any], layer: Layer) -> CaseError:
+    """A refusal of the rules (a ScalingError) at the line of ``[scaling] key`` (or of the
+    table when the file does not write that key)."""
+    from aeroscale.case.compose import Origin, locate
+
+    path = (SCALING, key) if key is not None and key in table else (SCALING,)
+    origin = locate(layer.origins, path, Origin(layer.label, None, layer.via))
+    return CaseError(
+        [
+            Problem(
+                str(exc),
+                file=origin.file,
+                line=origin.line,
+                section=SCALING,
+                key=key,
+                hint=exc.hint,
+                via=origin.via,
+            )
+        ]
+    )
 
 
 def unapplied_scaling(composition: Composition) -> list[tuple[tuple[str | int, ...], str, str]]:

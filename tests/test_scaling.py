@@ -532,6 +532,22 @@ def test_scale_bad_options_are_usage_errors(tmp_path, capsys, options, message) 
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
+@pytest.mark.parametrize("target", ["fc.toml", "base.toml"])
+def test_scale_force_never_replaces_a_file_the_model_extends(tmp_path, capsys, target) -> None:
+    # before, -o onto the full-scale case (or its base) with --force was refused only because
+    # the model then extends itself: exit 2 with a confusing cycle; now a usage error
+    from tests.conftest import FULL_CASES
+
+    (tmp_path / "base.toml").write_text((FULL_CASES / "full_scale.toml").read_text())
+    fc = FULL_CONTROL.read_text().replace('"full_scale.toml"', '"base.toml"')
+    (tmp_path / "fc.toml").write_text(fc)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    argv = ["scale", str(tmp_path / "fc.toml"), "--length", "1:4", "--preset", "mach"]
+    code, _, err = _cli([*argv, "-o", str(tmp_path / target), "--force"], capsys)
+    assert code == 4 and "which the model extends; name a new file" in err, err
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
 @pytest.mark.parametrize(
     ("options", "message"),
     [

@@ -46,6 +46,13 @@ def scale_command(
         except ScalingError as exc:
             raise UsageError(f"--{key} {text}: {exc} ({exc.hint})") from None
     full = load_case(full_path)
+    target = output.resolve()
+    for file in full.chain:  # the model extends them all: --force must not replace one
+        if Path(file).resolve() == target:
+            raise UsageError(
+                f"-o {output}: is {'the full-scale case' if file == full.chain[0] else 'a base'}"
+                f" {file}, which the model extends; name a new file"
+            )
     registry = default_registry()
     settings = SimilaritySettings.model_validate(
         {"preset": preset, **factors, "damping": damping, "gas": gas}

@@ -371,6 +371,9 @@ class ScalingPresetProvider(Provider):
     """
 
     section: ClassVar[str] = "scaling-preset"
+    #: The preset reads ``[scaling] gas`` (the request's ``gas``); for any other preset a
+    #: ``gas`` is refused rather than silently ignored.
+    uses_gas: ClassVar[bool] = False
 
     def rule(self, request: Any) -> Any:
         """Return a :class:`aeroscale.scaling.rules.Rule` for a

@@ -522,6 +522,7 @@ def test_scale_never_overwrites_without_force(tmp_path, capsys) -> None:
         (["--preset", "mach"], "--length: preset 'mach' needs the length factor"),
         (["--length", "1:6", "--damping", "half"], "--damping half: expected one of"),
         (["--length", "1:6", "--preset", "heavy-gas", "--gas", "xenon"], "unknown gas"),
+        (["--length", "1:6", "--preset", "froude", "--gas", "r134a"], "--gas: preset 'froude'"),
     ],
 )
 def test_scale_bad_options_are_usage_errors(tmp_path, capsys, options, message) -> None:
@@ -597,6 +598,9 @@ def test_scaling_without_extends_is_refused(tmp_path, capsys) -> None:
         ('kind = "similarity"\npreset = "mach"', 7, "needs the length factor"),
         ('kind = "similar"\nlength = "1:6"', 8, "[scaling] kind:"),
         ('kind = "similarity"\nlength = "1:6"\nratio = 2', 10, "ratio"),
+        # a gas that only heavy-gas reads was silently ignored by the other presets
+        ('kind = "similarity"\npreset = "mach"\nlength = "1:6"\ngas = "r134a"', 11, "gas ="),
+        ('kind = "similarity"\nlength = "1:6"\ngas = "r134a"', 10, "explicit factors takes"),
     ],
 )
 def test_bad_scaling_tables_name_file_line_and_key(tmp_path, capsys, scaling, line, message):

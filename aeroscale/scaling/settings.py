@@ -141,8 +141,8 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
     Raises
     ------
     ScalingError
-        Unknown preset, missing length, or a factor that contradicts the preset
-        (``key`` names the table key).
+        Unknown preset, missing length, a factor that contradicts the preset, or a gas the
+        preset does not use (``key`` names the table key).
     PluginError
         If the preset is claimed by two plugins, or fails in an unexpected way.
     """
@@ -156,6 +156,7 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
         reference,
     )
     if settings.preset is None:
+        _no_gas(settings.gas, "explicit factors")
         return explicit_rule(request)
     try:
         registration = registry.get(PRESET_SECTION, settings.preset)
@@ -166,6 +167,8 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
             hint=registry.unknown_kind_hint(PRESET_SECTION, settings.preset),
         ) from None
     preset = registration.provider()
+    if not getattr(preset, "uses_gas", False):
+        _no_gas(settings.gas, f"preset '{settings.preset}'")
     try:
         return preset.rule(request)  # type: ignore[attr-defined]
     except ScalingError:
@@ -175,6 +178,16 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
             f"preset '{settings.preset}' of plugin '{registration.plugin}' failed: "
             f"{type(exc).__name__}: {exc}"
         ) from exc
+
+
+def _no_gas(gas: str | None, what: str) -> None:
+    """Refuse a test gas that ``what`` would ignore (a model in a gas it does not have)."""
+    if gas is not None:
+        raise ScalingError(
+            f"{what} takes no test gas, so gas = '{gas}' would be ignored",
+            key="gas",
+            hint='remove gas, or use preset = "heavy-gas"',
+        )
 
 
 def _factor(value: float | str | None) -> float | None:

@@ -95,6 +95,7 @@ class FroudePreset(_Preset):
 class HeavyGasPreset(_Preset):
     kind: ClassVar[str] = "heavy-gas"
     summary: ClassVar[str] = "A named test gas (default R-134a) at the same Mach number"
+    uses_gas: ClassVar[bool] = True
 
     def rule(self, request: ScalingRequest) -> Rule:
         name = request.gas or "r134a"

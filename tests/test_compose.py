@@ -395,6 +395,30 @@ def test_later_modifier_wins_and_kind_redeclares():
     assert case.settings["aerodynamics"] == {"kind": "theodorsen"}
 
 
+def test_set_of_a_disturbance_kind_redeclares_it():
+    # Before, only top-level provider tables were redeclared: the pitch-rate value 10 deg/s
+    # (0.1745 rad/s) silently became a pitch-step of 0.1745 rad = 10 deg.
+    path = CASES / "presente2001" / "full_scale_control.toml"
+    with pytest.raises(CaseError) as info:
+        load_case(path, modifiers=[parse_modifier('simulation.0.disturbance.kind="pitch-step"')])
+    first = info.value.problems[0].format()
+    assert "[simulation.disturbance] value: missing required key" in first, first
+    case = _with(
+        path,
+        'simulation.0.disturbance={kind="1-cos", amplitude="1 m/s", length_semichords=3}',
+        'simulation.1.disturbance.kind="pitch-step"',
+        'simulation.1.disturbance.value="1 deg"',
+    )
+    gust, step = (case.settings["simulation"][i]["disturbance"] for i in (0, 1))
+    assert "value" not in gust and gust["amplitude"] == 1.0
+    assert step == {"kind": "pitch-step", "value": pytest.approx(math.radians(1.0), rel=1e-15)}
+    # a modifier that keeps the kind still merges key by key
+    kept = _with(path, 'simulation.0.disturbance.kind="pitch-rate"')
+    assert kept.settings["simulation"][0]["disturbance"]["value"] == pytest.approx(
+        math.radians(10.0), rel=1e-15
+    )
+
+
 # ------------------------------------------------------------------------------ the paper's cases
 
 PAPER = sorted(p.name for p in FULL.glob("*.toml"))

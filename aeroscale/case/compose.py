@@ -24,7 +24,8 @@ Merge rules (documented for users in ``docs/case-files.md``):
 - tables merge key by key, to any depth; a scalar or an array replaces the base's value, so an
   array of tables (``[[simulation]]``) replaces the base's whole array;
 - a derived provider table (``[aerodynamics]``, ``[actuator]``, ...) whose ``kind`` differs from
-  the base's drops the base's settings of that table (Modelica's ``redeclare``);
+  the base's drops the base's settings of that table (Modelica's ``redeclare``), and so does
+  any nested table with a ``kind`` (``--set simulation.0.disturbance.kind=...``);
 - keys that are alternatives of one another (``mass_ratio`` / ``mass_per_span``,
   ``atmosphere`` + ``altitude`` / ``density`` + ``speed_of_sound``, see
   :data:`aeroscale.case.schema.ALTERNATIVES`): a layer that sets one group drops the other
@@ -414,8 +415,11 @@ def _merge_table(
     origins: dict[KeyPath, Origin],
     source_origins: Mapping[KeyPath, Origin],
 ) -> None:
-    if len(path) == 1 and path[0] in PROVIDER_TABLES and "kind" in source:
-        default_kind = PROVIDER_TABLES[str(path[0])][1]
+    if path and "kind" in source:
+        # a provider table's kind may be its default; a nested one (a simulation's
+        # disturbance, reached by --set simulation.0.disturbance...) is redeclared the same way
+        provider = len(path) == 1 and path[0] in PROVIDER_TABLES
+        default_kind = PROVIDER_TABLES[str(path[0])][1] if provider else source["kind"]
         if target.get("kind", default_kind) != source["kind"]:
             target.clear()  # redeclare: the old provider's settings must not leak
             _drop(origins, path)

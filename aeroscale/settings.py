@@ -73,7 +73,9 @@ def field_unit(model: type[BaseModel], name: str) -> str | None:
 class Settings(BaseModel):
     """Base of every settings table: unknown keys are errors, values are immutable."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=False, strict=True)
+    model_config = ConfigDict(
+        extra="forbid", frozen=True, validate_default=False, strict=True, allow_inf_nan=False
+    )
 
     @model_validator(mode="before")
     @classmethod

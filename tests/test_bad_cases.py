@@ -43,7 +43,7 @@ EXPECTED_FIRST_LINE = {
         "46: [controller] kind: a [controller] needs an [actuator] (add an [actuator] "
         'table, e.g. kind = "flap")'
     ),
-    "speeds_infinite.toml": ("42: [stability] speeds: speeds must be finite, got [0.1, inf]"),
+    "speeds_infinite.toml": "42: [stability] speeds.1: expected a finite number, got Infinity",
     "control_rate_zero.toml": '50: [actuator] max_rate: must be > 0 rad/s, got "0 deg/s"',
     "control_cost_ratio_negative.toml": "57: [controller] cost_ratio: must be > 0, got -100.0",
     "control_state_weight_length.toml": (

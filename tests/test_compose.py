@@ -395,6 +395,30 @@ def test_later_modifier_wins_and_kind_redeclares():
     assert case.settings["aerodynamics"] == {"kind": "theodorsen"}
 
 
+@pytest.mark.parametrize(
+    ("setting", "expected"),
+    [
+        # NaN and ±inf were accepted where a field had no bound (an infinite duration ran
+        # forever) or refused with a misleading bound ("must be ≤ 1e+06, got NaN")
+        ("simulation.0.duration=inf", "[simulation] duration: expected a finite number"),
+        ("controller.cost_ratio=inf", "[controller] cost_ratio: expected a finite number"),
+        ("section.mass_ratio=nan", "[section] mass_ratio: expected a finite number, got NaN"),
+        # a union of constrained floats: the key, not 'state_weight.constrained-float'
+        ("controller.state_weight=nan", "[controller] state_weight: expected a finite number"),
+        ("stability.speeds=[0.1, inf]", "[stability] speeds.1: expected a finite number"),
+        # a tagged union's error named the file's line, not the option, and 'pitch-rate.value'
+        ("simulation.0.disturbance.value=nan", "[simulation.disturbance] value: expected an"),
+    ],
+)
+def test_set_of_a_non_finite_number_names_the_option(setting, expected):
+    path = CASES / "presente2001" / "full_scale_control.toml"
+    with pytest.raises(CaseError) as info:
+        load_case(path, modifiers=[parse_modifier(setting)])
+    first = info.value.problems[0].format()
+    assert first.startswith(f"--set {setting}: "), first
+    assert expected in first, first
+
+
 def test_set_of_a_disturbance_kind_redeclares_it():
     # Before, only top-level provider tables were redeclared: the pitch-rate value 10 deg/s
     # (0.1745 rad/s) silently became a pitch-step of 0.1745 rad = 10 deg.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, get_args
 
 from pydantic import BaseModel, ValidationError
 
@@ -166,6 +166,8 @@ class ProblemCollector:
             choices = [c.strip(" '\"") for c in str(expected).replace(" or ", ",").split(",")]
             close = did_you_mean(str(raw), choices) if isinstance(raw, str) else None
             return f"expected {expected}, got {show(raw)}", close
+        if kind == "finite_number":  # Settings refuse NaN and ±inf (allow_inf_nan=False)
+            return f"expected a finite number, got {show(raw)}", None
         if kind in ("float_parsing", "float_type", "int_parsing", "int_type", "int_from_float"):
             wanted = "a whole number" if kind.startswith("int") else "a number"
             return f"expected {wanted}, got {show(raw)}", None
@@ -191,11 +193,17 @@ def _split_loc(
         tables = nested_tables(current)  # type: ignore[arg-type]
         head = rest[0]
         if isinstance(head, str) and head in tables and len(rest) > 1:
+            field = current.model_fields[head]
             members = {
                 t.__name__: t
-                for t in _annotation_types(current.model_fields[head].annotation)
+                for t in _annotation_types(field.annotation)
                 if isinstance(t, type) and issubclass(t, BaseModel)
             }
+            if isinstance(field.discriminator, str):  # tagged by the value: 'pitch-rate'
+                for t in list(members.values()):
+                    tag = t.model_fields.get(field.discriminator)
+                    for value in get_args(tag.annotation) if tag is not None else ():
+                        members[str(value)] = t
             sub_table.append(rest.pop(0))
             current = tables[head]
             # drop a union tag such as 'FlapSettings' (never a key: it may be an unknown one)
@@ -219,7 +227,11 @@ def _tagged(rest: list[str | int]) -> bool:
     return (
         len(rest) > 1
         and isinstance(rest[1], str)
-        and ("[" in rest[1] or rest[1] in ("float", "int", "str", "bool", "none"))
+        and (
+            "[" in rest[1]
+            or rest[1] in ("float", "int", "str", "bool", "none")
+            or rest[1].startswith("constrained-")  # a union of constrained types
+        )
     )
 
 

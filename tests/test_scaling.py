@@ -401,6 +401,33 @@ def test_geometric_model_breaks_exactly_the_expected_groups(tmp_path) -> None:
     assert model.settings["actuator"] == full.settings["actuator"]
 
 
+def test_geometric_model_keeps_mu_however_the_mass_is_given(tmp_path) -> None:
+    # The GSM keeps μ (the paper: same μ). Before, a case written with mass_per_span kept m
+    # instead, so its GSM broke μ by n_b⁻² = 36 while the same case written with mass_ratio
+    # kept it: the model depended on how the full-scale file was written.
+    full_case = load_case(FULL_CONTROL)
+    mass = full_case.scales.mass_per_span
+    by_mass = tmp_path / "by_mass.toml"
+    by_mass.write_text(
+        f'schema = 1\nextends = "{FULL_CONTROL.as_posix()}"\n\n[case]\nname = "m"\n\n'
+        f"[section]\nmass_per_span = {mass!r}\n"
+    )
+    scaling = 'kind = "similarity"\npreset = "geometric"\nlength = "1:6"'
+    rows = {}
+    for name, base in (("mu", FULL_CONTROL), ("m", by_mass)):
+        model = load_case(_model(tmp_path, base, scaling, name=f"gsm_{name}"))
+        rows[name] = {r.name: r for r in compare(load_case(base), model)}
+    for name in ("mu", "m"):
+        mu = rows[name]["section.mass_ratio"]
+        assert mu.status == "kept" and mu.ratio == pytest.approx(1.0, rel=1e-12), name
+    # and every other group is the same whichever way the mass is written
+    for key, row in rows["mu"].items():
+        other = rows["m"][key]
+        assert other.status == row.status, key
+        if row.ratio is not None:
+            assert other.ratio == pytest.approx(row.ratio, rel=1e-12), key
+
+
 def test_eq26_damping_breaks_zeta_and_explicit_values_override(tmp_path) -> None:
     full = load_case(FULL_CONTROL)
     scaling = 'kind = "similarity"\npreset = "mach"\nlength = "1:6"\ndamping = "eq26"'

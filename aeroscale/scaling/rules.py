@@ -31,6 +31,7 @@ from fractions import Fraction
 from typing import Protocol
 
 from aeroscale.scaling.dimensions import LENGTH, Dimension
+from aeroscale.scaling.groups import MASS_PER_SPAN
 
 
 class ScalingError(ValueError):
@@ -131,8 +132,11 @@ class SimilarityRule:
 class LengthOnlyRule:
     """Only lengths scale (n_b); every other quantity keeps its full-scale value.
 
-    The paper's geometrically scaled model (GSM): same ω_α, same air, same limits. Its
-    reference factors are n_b, n_V = n_b (ω_α b scales with b) and n_ρ = 1.
+    The paper's geometrically scaled model (GSM): same ω_α, same μ, same air, same limits.
+    Its reference factors are n_b, n_V = n_b (ω_α b scales with b) and n_ρ = 1. μ is kept
+    however the case gives the mass: a ``section.mass_per_span`` scales as n_b² (the same
+    μ = m/(πρb²) in the same air), so the GSM of a case does not depend on whether it is
+    written with ``mass_ratio`` or ``mass_per_span``.
     """
 
     length: float
@@ -142,6 +146,8 @@ class LengthOnlyRule:
         return Factors(self.length, self.length, 1.0)
 
     def factor(self, key: str, dimension: Dimension) -> float:
+        if key == MASS_PER_SPAN:
+            return self.length**2
         return self.length if dimension == LENGTH else 1.0
 
 

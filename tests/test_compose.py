@@ -347,12 +347,16 @@ def test_parse_modifier_refuses(text, message):
     ],
 )
 def test_set_errors_name_the_option(setting, expected):
-    path = CASES / "presente2001" / "incompressible.toml"
+    _assert_set_refused(CASES / "presente2001" / "incompressible.toml", setting, expected)
+
+
+def _assert_set_refused(path, setting, expected):
+    """The first problem of ``--set setting`` on ``path`` names the option and says ``expected``."""
     with pytest.raises(CaseError) as info:
         load_case(path, modifiers=[parse_modifier(setting)])
     first = info.value.problems[0].format()
     assert first.startswith(f"--set {setting}: "), first
-    assert expected in first
+    assert expected in first, first
 
 
 def test_set_with_units_and_into_an_array_of_tables():
@@ -411,12 +415,7 @@ def test_later_modifier_wins_and_kind_redeclares():
     ],
 )
 def test_set_of_a_non_finite_number_names_the_option(setting, expected):
-    path = CASES / "presente2001" / "full_scale_control.toml"
-    with pytest.raises(CaseError) as info:
-        load_case(path, modifiers=[parse_modifier(setting)])
-    first = info.value.problems[0].format()
-    assert first.startswith(f"--set {setting}: "), first
-    assert expected in first, first
+    _assert_set_refused(CASES / "presente2001" / "full_scale_control.toml", setting, expected)
 
 
 def test_set_of_a_disturbance_kind_redeclares_it():

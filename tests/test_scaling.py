@@ -796,6 +796,23 @@ def test_restore_refuses_a_reference_quantity(full_control) -> None:
         restore(full_control, full_control, "section.semichord")
 
 
+def test_scale_into_an_unwritable_folder_is_a_usage_error(tmp_path, capsys, monkeypatch):
+    # an OSError of the write (a read-only or pseudo file system: -o /proc/m.toml) was a
+    # traceback; the temporary file is never left behind
+    import tempfile as tempfile_module
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile_module, "mkstemp", refuse)
+    out = tmp_path / "model.toml"
+    argv = ["scale", str(FULL_CONTROL), "--length", "1:6", "--preset", "mach", "-o", str(out)]
+    code, _, err = _cli(argv, capsys)
+    assert code == 4, err
+    assert f"-o {out}: cannot write the model: Permission denied" in err
+    assert "Traceback" not in err and not list(tmp_path.iterdir())
+
+
 @pytest.mark.parametrize("where", ["folder", "missing-parent"])
 def test_scale_output_must_be_a_file_in_an_existing_folder(tmp_path, capsys, where) -> None:
     out = tmp_path if where == "folder" else tmp_path / "no" / "model.toml"

@@ -94,7 +94,10 @@ def scale_command(
         for row in compare(full, model)
         if row.status == BROKEN
     ]
-    _write_atomically(output, text)
+    try:
+        _write_atomically(output, text)
+    except OSError as exc:  # as for run's outputs (aeroscale.output): the option's fault
+        raise UsageError(f"-o {output}: cannot write the model: {exc.strerror}") from None
     print(f"written: {output}")
     f = rule.factors
     print(f"factors: length {f.length:.6g}, velocity {f.velocity:.6g}, density {f.density:.6g}")

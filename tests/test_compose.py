@@ -399,6 +399,18 @@ def test_later_modifier_wins_and_kind_redeclares():
     assert case.settings["aerodynamics"] == {"kind": "theodorsen"}
 
 
+@pytest.mark.parametrize("index", ["-1", "x"])
+def test_set_into_an_array_of_tables_needs_an_index(index):
+    # simulation.-1.duration replaced the whole array by a table: the error then said
+    # "expected [[simulation]] entries", not that the index was wrong
+    _assert_set_refused(
+        CASES / "presente2001" / "full_scale_control.toml",
+        f"simulation.{index}.duration=3",
+        f"simulation: the [[simulation]] entries are modified by index, not '{index}' "
+        "(indexes start at 0 and end at 2",
+    )
+
+
 @pytest.mark.parametrize(
     ("setting", "expected"),
     [

@@ -439,6 +439,29 @@ def _merge_table(
         existing = target.get(key)
         if isinstance(value, dict) and isinstance(existing, dict):
             _merge_table(existing, value, child, origins, source_origins)
+        elif (
+            isinstance(value, dict)
+            and value
+            and not _indexes(value)
+            and isinstance(existing, list)
+            and existing
+            and all(isinstance(item, dict) for item in existing)
+        ):
+            # simulation.-1.duration or simulation.x.duration: not an index of the array
+            # (it would replace the whole array of tables by a table)
+            wrong = next(k for k in value if not isinstance(k, int))
+            raise CaseError(
+                [
+                    _problem(
+                        f"the [[{key}]] entries are modified by index, not {wrong!r}",
+                        source_origins.get((*child, wrong)) or source_origins.get(child),
+                        child,
+                        f"indexes start at 0 and end at {len(existing) - 1}, e.g. "
+                        f"{'.'.join(map(str, child))}.0.KEY=...; write [[{key}]] to replace "
+                        "every entry",
+                    )
+                ]
+            )
         elif isinstance(key, str) and isinstance(value, dict) and _indexes(value):
             # a modifier into an array of tables: simulation.0.duration
             entries = existing if isinstance(existing, list) else []

@@ -50,7 +50,8 @@ semichord = "5.8333 in"         # everything else is the base's
   `[controller]`, `[observer]`, `[scaling]`) whose `kind` differs from the base's (or from the
   default kind) drops all of the base's settings of that table: e.g. `[aerodynamics] kind =
   "theodorsen"` over a `dlm` base keeps none of the `dlm` keys. A table without `kind` merges
-  into the base's provider.
+  into the base's provider. A simulation's `disturbance` is redeclared the same way
+  (`--set simulation.0.disturbance.kind="pitch-step"` keeps none of the pitch rate's keys).
 - **Alternatives switch.** Some keys stand in for one another: `[section]` `mass_ratio` or
   `mass_per_span`; `[flow]` `atmosphere` (+ `altitude`) or `density` + `speed_of_sound`. When a
   derived file sets one of them, the alternatives it inherited are dropped, so a derived file

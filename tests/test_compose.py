@@ -243,6 +243,31 @@ def test_base_is_a_directory(tmp_path):
     assert line.startswith(f"{tmp_path / 'a.toml'}:2: extends: ")
 
 
+def test_base_is_a_loop_of_symbolic_links(tmp_path):
+    # Path.resolve raises on a loop of links: it must be a located case error, not a traceback
+    (tmp_path / "x").symlink_to(tmp_path / "y")
+    (tmp_path / "y").symlink_to(tmp_path / "x")
+    line = _refused(tmp_path, "a", a='schema = 1\nextends = "x"\n')
+    assert line.startswith(f"{tmp_path / 'a.toml'}:2: extends: base case 'x' not found")
+
+
+@pytest.mark.parametrize("as_base", [True, False])
+def test_an_endless_file_is_refused_unread(tmp_path, monkeypatch, as_base):
+    # /dev/zero never ends: reading it whole would hang. A file larger than the cap (lowered
+    # here so the test writes only a few bytes) is refused, as a base or as the named case.
+    import aeroscale.case.compose as compose_module
+
+    monkeypatch.setattr(compose_module, "MAX_CASE_BYTES", 64)
+    (tmp_path / "big.toml").write_text("schema = 1\n" + "# padding\n" * 20)
+    if as_base:
+        line = _refused(tmp_path, "a", a='schema = 1\nextends = "big.toml"\n')
+        assert line.endswith(f"(inherited via {tmp_path / 'a.toml'})")
+    else:
+        lines, _ = _problems(tmp_path / "big.toml")
+        (line,) = lines
+    assert line.startswith(f"{tmp_path / 'big.toml'}: larger than 0 MiB: not a case file")
+
+
 def test_base_is_not_toml(tmp_path):
     (tmp_path / "notes.txt").write_text("this is = not [toml\n")
     line = _refused(tmp_path, "a", a='schema = 1\nextends = "notes.txt"\n')
@@ -322,12 +347,16 @@ def test_parse_modifier_refuses(text, message):
     ],
 )
 def test_set_errors_name_the_option(setting, expected):
-    path = CASES / "presente2001" / "incompressible.toml"
+    _assert_set_refused(CASES / "presente2001" / "incompressible.toml", setting, expected)
+
+
+def _assert_set_refused(path, setting, expected):
+    """The first problem of ``--set setting`` on ``path`` names the option and says ``expected``."""
     with pytest.raises(CaseError) as info:
         load_case(path, modifiers=[parse_modifier(setting)])
     first = info.value.problems[0].format()
     assert first.startswith(f"--set {setting}: "), first
-    assert expected in first
+    assert expected in first, first
 
 
 def test_set_with_units_and_into_an_array_of_tables():
@@ -368,6 +397,61 @@ def test_later_modifier_wins_and_kind_redeclares():
     )
     assert case.settings["section"]["mass_ratio"] == 30.0
     assert case.settings["aerodynamics"] == {"kind": "theodorsen"}
+
+
+@pytest.mark.parametrize("index", ["-1", "x"])
+def test_set_into_an_array_of_tables_needs_an_index(index):
+    # simulation.-1.duration replaced the whole array by a table: the error then said
+    # "expected [[simulation]] entries", not that the index was wrong
+    _assert_set_refused(
+        CASES / "presente2001" / "full_scale_control.toml",
+        f"simulation.{index}.duration=3",
+        f"simulation: the [[simulation]] entries are modified by index, not '{index}' "
+        "(indexes start at 0 and end at 2",
+    )
+
+
+@pytest.mark.parametrize(
+    ("setting", "expected"),
+    [
+        # NaN and ±inf were accepted where a field had no bound (an infinite duration ran
+        # forever) or refused with a misleading bound ("must be ≤ 1e+06, got NaN")
+        ("simulation.0.duration=inf", "[simulation] duration: expected a finite number"),
+        ("controller.cost_ratio=inf", "[controller] cost_ratio: expected a finite number"),
+        ("section.mass_ratio=nan", "[section] mass_ratio: expected a finite number, got NaN"),
+        # a union of constrained floats: the key, not 'state_weight.constrained-float'
+        ("controller.state_weight=nan", "[controller] state_weight: expected a finite number"),
+        ("stability.speeds=[0.1, inf]", "[stability] speeds.1: expected a finite number"),
+        # a tagged union's error named the file's line, not the option, and 'pitch-rate.value'
+        ("simulation.0.disturbance.value=nan", "[simulation.disturbance] value: expected an"),
+    ],
+)
+def test_set_of_a_non_finite_number_names_the_option(setting, expected):
+    _assert_set_refused(CASES / "presente2001" / "full_scale_control.toml", setting, expected)
+
+
+def test_set_of_a_disturbance_kind_redeclares_it():
+    # Before, only top-level provider tables were redeclared: the pitch-rate value 10 deg/s
+    # (0.1745 rad/s) silently became a pitch-step of 0.1745 rad = 10 deg.
+    path = CASES / "presente2001" / "full_scale_control.toml"
+    with pytest.raises(CaseError) as info:
+        load_case(path, modifiers=[parse_modifier('simulation.0.disturbance.kind="pitch-step"')])
+    first = info.value.problems[0].format()
+    assert "[simulation.disturbance] value: missing required key" in first, first
+    case = _with(
+        path,
+        'simulation.0.disturbance={kind="1-cos", amplitude="1 m/s", length_semichords=3}',
+        'simulation.1.disturbance.kind="pitch-step"',
+        'simulation.1.disturbance.value="1 deg"',
+    )
+    gust, step = (case.settings["simulation"][i]["disturbance"] for i in (0, 1))
+    assert "value" not in gust and gust["amplitude"] == 1.0
+    assert step == {"kind": "pitch-step", "value": pytest.approx(math.radians(1.0), rel=1e-15)}
+    # a modifier that keeps the kind still merges key by key
+    kept = _with(path, 'simulation.0.disturbance.kind="pitch-rate"')
+    assert kept.settings["simulation"][0]["disturbance"]["value"] == pytest.approx(
+        math.radians(10.0), rel=1e-15
+    )
 
 
 # ------------------------------------------------------------------------------ the paper's cases

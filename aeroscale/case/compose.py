@@ -24,7 +24,8 @@ Merge rules (documented for users in ``docs/case-files.md``):
 - tables merge key by key, to any depth; a scalar or an array replaces the base's value, so an
   array of tables (``[[simulation]]``) replaces the base's whole array;
 - a derived provider table (``[aerodynamics]``, ``[actuator]``, ...) whose ``kind`` differs from
-  the base's drops the base's settings of that table (Modelica's ``redeclare``);
+  the base's drops the base's settings of that table (Modelica's ``redeclare``), and so does
+  any nested table with a ``kind`` (``--set simulation.0.disturbance.kind=...``);
 - keys that are alternatives of one another (``mass_ratio`` / ``mass_per_span``,
   ``atmosphere`` + ``altitude`` / ``density`` + ``speed_of_sound``, see
   :data:`aeroscale.case.schema.ALTERNATIVES`): a layer that sets one group drops the other
@@ -214,10 +215,25 @@ def locate(
 # --------------------------------------------------------------------------------- reading
 
 
+#: A case file is a few kilobytes; anything larger than this is refused unread, so that a
+#: device (``/dev/zero``) or a stray data file named as a case cannot hang or exhaust memory.
+MAX_CASE_BYTES = 16 * 1024 * 1024
+
+
 def read_text(path: Path, label: str, via: tuple[str, ...] = ()) -> str:
     """The text of a case file; a problem names ``label`` (and ``via``, for a base)."""
     try:
-        return path.read_bytes().decode("utf-8-sig")  # a byte-order mark is not TOML
+        with path.open("rb") as stream:  # a pipe (``<(...)``) is read like a file
+            data = stream.read(MAX_CASE_BYTES + 1)
+        if len(data) > MAX_CASE_BYTES:
+            problem = Problem(
+                f"larger than {MAX_CASE_BYTES // 2**20} MiB: not a case file",
+                file=label,
+                hint="name a .toml case file",
+                via=via,
+            )
+            raise CaseError([problem])
+        return data.decode("utf-8-sig")  # a byte-order mark is not TOML
     except FileNotFoundError:
         problem = Problem("no such file", file=label, hint="check the path", via=via)
     except UnicodeDecodeError as exc:
@@ -281,7 +297,7 @@ def read_chain(top: Layer) -> list[Layer]:
         not a case file (no ``schema``) or one of another schema; each names the whole chain.
     """
     layers = [top]
-    seen: list[Path] = [top.path.resolve()] if top.path is not None else []
+    seen: list[Path] = [_resolved(top.path)] if top.path is not None else []
     while layers[-1].extends is not None:
         derived = layers[-1]
         chain = [layer.label for layer in layers]
@@ -299,7 +315,7 @@ def read_chain(top: Layer) -> list[Layer]:
         base_path = base_dir / target
         label_dir = os.path.dirname(derived.label)
         label = os.path.normpath(os.path.join(label_dir, target)) if label_dir else target
-        resolved = base_path.resolve()
+        resolved = _resolved(base_path)
         if resolved in seen:
             where = seen.index(resolved)
             cycle = [*chain, layers[where].label]
@@ -354,6 +370,15 @@ def read_chain(top: Layer) -> list[Layer]:
     return layers
 
 
+def _resolved(path: Path) -> Path:
+    """``path`` made absolute with its symbolic links followed; a loop of links (which
+    ``Path.resolve`` raises on) is left unresolved, and reading the file reports it."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):
+        return Path(os.path.abspath(path))
+
+
 def _refused(derived: Layer, message: str, hint: str, files: list[str]) -> CaseError:
     """A refused ``extends`` of ``derived``, at its line, naming every file of the chain."""
     line = derived.origins.get(("extends",), Origin(derived.label, None)).line
@@ -390,8 +415,11 @@ def _merge_table(
     origins: dict[KeyPath, Origin],
     source_origins: Mapping[KeyPath, Origin],
 ) -> None:
-    if len(path) == 1 and path[0] in PROVIDER_TABLES and "kind" in source:
-        default_kind = PROVIDER_TABLES[str(path[0])][1]
+    if path and "kind" in source:
+        # a provider table's kind may be its default; a nested one (a simulation's
+        # disturbance, reached by --set simulation.0.disturbance...) is redeclared the same way
+        provider = len(path) == 1 and path[0] in PROVIDER_TABLES
+        default_kind = PROVIDER_TABLES[str(path[0])][1] if provider else source["kind"]
         if target.get("kind", default_kind) != source["kind"]:
             target.clear()  # redeclare: the old provider's settings must not leak
             _drop(origins, path)
@@ -411,6 +439,29 @@ def _merge_table(
         existing = target.get(key)
         if isinstance(value, dict) and isinstance(existing, dict):
             _merge_table(existing, value, child, origins, source_origins)
+        elif (
+            isinstance(value, dict)
+            and value
+            and not _indexes(value)
+            and isinstance(existing, list)
+            and existing
+            and all(isinstance(item, dict) for item in existing)
+        ):
+            # simulation.-1.duration or simulation.x.duration: not an index of the array
+            # (it would replace the whole array of tables by a table)
+            wrong = next(k for k in value if not isinstance(k, int))
+            raise CaseError(
+                [
+                    _problem(
+                        f"the [[{key}]] entries are modified by index, not {wrong!r}",
+                        source_origins.get((*child, wrong)) or source_origins.get(child),
+                        child,
+                        f"indexes start at 0 and end at {len(existing) - 1}, e.g. "
+                        f"{'.'.join(map(str, child))}.0.KEY=...; write [[{key}]] to replace "
+                        "every entry",
+                    )
+                ]
+            )
         elif isinstance(key, str) and isinstance(value, dict) and _indexes(value):
             # a modifier into an array of tables: simulation.0.duration
             entries = existing if isinstance(existing, list) else []

@@ -172,6 +172,15 @@ def summary(results: Results, case: Case) -> str:
             f"{_cell(point['mach'], 8, '.4f')}{_cell(point.get('frequency_ratio'), 9, '.4f')}"
             f"{_cell(point.get('frequency_hz'), 9, '.2f')}  {where}"
         )
+    crossings = ol.get("crossings") or []
+    if len(crossings) > 1:
+        lines.append(
+            "crossings: "
+            + "; ".join(
+                f"V̄ = {c['speed']:.4f} mode {c['mode']} ({c['dominant_dof']}) {c['direction']}"
+                for c in crossings
+            )
+        )
     used = "" if results.open_loop.method == "p" else " (the closed loop and simulations use it)"
     fit = ol["rfa_fit_error"]
     lines.append(

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from aeroscale.model.section import Scales
+from aeroscale.model.section import Scales, TypicalSection
 from aeroscale.model.stability import DivergencePoint, FlutterPoint, RootLocus
 from aeroscale.providers import RationalApproximation
 
@@ -119,6 +119,12 @@ class OpenLoop:
     notes : tuple of str
         What a user should know about how the results were found (e.g. where the p-k sweep
         started, or a flutter point beyond the RFA's fit range).
+    crossings : tuple of FlutterPoint
+        Every crossing of Re λ = 0 in the searched interval at ``locus_mach``, by speed; the
+        first destabilising one is the flutter point.
+    mach_dependent : bool
+        Whether the aerodynamics depend on Mach number (else a crossing's ``mach`` is its
+        flight Mach number).
     """
 
     method: str
@@ -129,9 +135,33 @@ class OpenLoop:
     locus_mach: float
     speeds: tuple[float, float]
     notes: tuple[str, ...] = ()
+    crossings: tuple[FlutterPoint, ...] = ()
+    mach_dependent: bool = False
     #: (k_max, per-element error) of the RFA measured over [0, k_max] covering the flutter
     #: point's k when that lies beyond the fit grid; ``None`` when the fit grid covers it.
     rfa_check: tuple[float, Any] | None = None
+
+    def crossings_json(self, scales: Scales) -> list[dict[str, Any]]:
+        """``open_loop.crossings``: every crossing with speed, frequency, Mach, mode and
+        direction (DESIGN.md §6)."""
+        out = []
+        for c in self.crossings:
+            flight = scales.mach(c.speed)
+            out.append(
+                {
+                    "speed": c.speed,
+                    "frequency_ratio": c.frequency_ratio,
+                    "frequency_hz": c.frequency_ratio * scales.pitch_frequency / (2 * math.pi),
+                    "reduced_frequency": c.reduced_frequency,
+                    "mach": self.locus_mach if self.mach_dependent else flight,
+                    "flight_mach": flight,
+                    "mode": c.mode,
+                    "dominant_dof": DOF_NAMES[int(np.argmax(np.abs(c.mode_shape)))],
+                    "direction": c.direction,
+                    "method": self.method,
+                }
+            )
+        return out
 
 
 @dataclass(frozen=True)
@@ -153,6 +183,7 @@ class Results:
         Further plain data for recorders (e.g. aerodynamic comparisons).
     notes : list of str
         Every note of the run (the open loop's and the closed loop's).
+    section : TypicalSection or None
     """
 
     case_name: str
@@ -164,6 +195,8 @@ class Results:
     simulations: list[Any] = field(default_factory=list)
     extras: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    #: The nondimensional section (names the modes of the figures); ``None`` if unknown.
+    section: TypicalSection | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The results document of DESIGN.md §6 (plain JSON types only)."""
@@ -171,12 +204,14 @@ class Results:
         return _clean(
             {
                 "case": self.case_name,
+                "software": {"name": "aeroscale", "version": _version()},
                 "notes": list(self.notes),
                 "open_loop": {
                     "flutter": ol.flutter.to_json(self.scales, ol.method) if ol.flutter else None,
                     "divergence": (
                         ol.divergence.to_json(self.scales, ol.method) if ol.divergence else None
                     ),
+                    "crossings": ol.crossings_json(self.scales),
                     "searched_speeds": list(ol.speeds),
                     "notes": list(ol.notes),
                     "rfa_fit_error": _rfa_error(ol),
@@ -209,6 +244,12 @@ def _rfa_error(ol: OpenLoop) -> dict[str, Any]:
         "k_max": k_max,
         "fit_k_max": k_fit,
     }
+
+
+def _version() -> str:
+    from aeroscale import __version__
+
+    return __version__
 
 
 def _clean(value: Any) -> Any:

@@ -401,6 +401,33 @@ def test_geometric_model_breaks_exactly_the_expected_groups(tmp_path) -> None:
     assert model.settings["actuator"] == full.settings["actuator"]
 
 
+def test_geometric_model_keeps_mu_however_the_mass_is_given(tmp_path) -> None:
+    # The GSM keeps μ (the paper: same μ). Before, a case written with mass_per_span kept m
+    # instead, so its GSM broke μ by n_b⁻² = 36 while the same case written with mass_ratio
+    # kept it: the model depended on how the full-scale file was written.
+    full_case = load_case(FULL_CONTROL)
+    mass = full_case.scales.mass_per_span
+    by_mass = tmp_path / "by_mass.toml"
+    by_mass.write_text(
+        f'schema = 1\nextends = "{FULL_CONTROL.as_posix()}"\n\n[case]\nname = "m"\n\n'
+        f"[section]\nmass_per_span = {mass!r}\n"
+    )
+    scaling = 'kind = "similarity"\npreset = "geometric"\nlength = "1:6"'
+    rows = {}
+    for name, base in (("mu", FULL_CONTROL), ("m", by_mass)):
+        model = load_case(_model(tmp_path, base, scaling, name=f"gsm_{name}"))
+        rows[name] = {r.name: r for r in compare(load_case(base), model)}
+    for name in ("mu", "m"):
+        mu = rows[name]["section.mass_ratio"]
+        assert mu.status == "kept" and mu.ratio == pytest.approx(1.0, rel=1e-12), name
+    # and every other group is the same whichever way the mass is written
+    for key, row in rows["mu"].items():
+        other = rows["m"][key]
+        assert other.status == row.status, key
+        if row.ratio is not None:
+            assert other.ratio == pytest.approx(row.ratio, rel=1e-12), key
+
+
 def test_eq26_damping_breaks_zeta_and_explicit_values_override(tmp_path) -> None:
     full = load_case(FULL_CONTROL)
     scaling = 'kind = "similarity"\npreset = "mach"\nlength = "1:6"\ndamping = "eq26"'
@@ -522,6 +549,7 @@ def test_scale_never_overwrites_without_force(tmp_path, capsys) -> None:
         (["--preset", "mach"], "--length: preset 'mach' needs the length factor"),
         (["--length", "1:6", "--damping", "half"], "--damping half: expected one of"),
         (["--length", "1:6", "--preset", "heavy-gas", "--gas", "xenon"], "unknown gas"),
+        (["--length", "1:6", "--preset", "froude", "--gas", "r134a"], "--gas: preset 'froude'"),
     ],
 )
 def test_scale_bad_options_are_usage_errors(tmp_path, capsys, options, message) -> None:
@@ -530,6 +558,43 @@ def test_scale_bad_options_are_usage_errors(tmp_path, capsys, options, message) 
     assert code == 4, err
     assert message in err and "Traceback" not in err
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("target", ["fc.toml", "base.toml"])
+def test_scale_force_never_replaces_a_file_the_model_extends(tmp_path, capsys, target) -> None:
+    # before, -o onto the full-scale case (or its base) with --force was refused only because
+    # the model then extends itself: exit 2 with a confusing cycle; now a usage error
+    from tests.conftest import FULL_CASES
+
+    (tmp_path / "base.toml").write_text((FULL_CASES / "full_scale.toml").read_text())
+    fc = FULL_CONTROL.read_text().replace('"full_scale.toml"', '"base.toml"')
+    (tmp_path / "fc.toml").write_text(fc)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    argv = ["scale", str(tmp_path / "fc.toml"), "--length", "1:4", "--preset", "mach"]
+    code, _, err = _cli([*argv, "-o", str(tmp_path / target), "--force"], capsys)
+    assert code == 4 and "which the model extends; name a new file" in err, err
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        # a mass of (1e200)³ · 1e-200² overflows: the pitch frequency 1e-400 underflows to 0
+        (["--length", "1e200", "--velocity", "1e-200"], "scale section.pitch.frequency by 0"),
+        # each factor is a valid number, but H_max × (1e-200)² is 0 in floating point
+        (["--length", "1e-200", "--preset", "mach"], "scale actuator.max_hinge_moment by 0"),
+    ],
+)
+def test_factors_that_leave_the_float_range_are_refused(tmp_path, capsys, options, message):
+    out = tmp_path / "model.toml"
+    code, _, err = _cli(["scale", str(FULL_CONTROL), *options, "-o", str(out)], capsys)
+    assert code == 4, err
+    assert message in err and "outside the range" in err and "Traceback" not in err
+    assert not list(tmp_path.iterdir())
+    # the same factors in a case file: a case error at the [scaling] table's line
+    path = _model(tmp_path, FULL_CONTROL, 'kind = "similarity"\nlength = 1e200\nvelocity = 1e-200')
+    code, _, err = _cli(["check", str(path)], capsys)
+    assert code == 2 and f"{path}:7: [scaling] the factors scale" in err, err
 
 
 def test_scaling_without_extends_is_refused(tmp_path, capsys) -> None:
@@ -560,6 +625,9 @@ def test_scaling_without_extends_is_refused(tmp_path, capsys) -> None:
         ('kind = "similarity"\npreset = "mach"', 7, "needs the length factor"),
         ('kind = "similar"\nlength = "1:6"', 8, "[scaling] kind:"),
         ('kind = "similarity"\nlength = "1:6"\nratio = 2', 10, "ratio"),
+        # a gas that only heavy-gas reads was silently ignored by the other presets
+        ('kind = "similarity"\npreset = "mach"\nlength = "1:6"\ngas = "r134a"', 11, "gas ="),
+        ('kind = "similarity"\nlength = "1:6"\ngas = "r134a"', 10, "explicit factors takes"),
     ],
 )
 def test_bad_scaling_tables_name_file_line_and_key(tmp_path, capsys, scaling, line, message):
@@ -734,6 +802,23 @@ def test_scaling_that_is_not_a_table(tmp_path, capsys) -> None:
 def test_restore_refuses_a_reference_quantity(full_control) -> None:
     with pytest.raises(ValueError, match=r"no group 'section\.semichord'"):
         restore(full_control, full_control, "section.semichord")
+
+
+def test_scale_into_an_unwritable_folder_is_a_usage_error(tmp_path, capsys, monkeypatch):
+    # an OSError of the write (a read-only or pseudo file system: -o /proc/m.toml) was a
+    # traceback; the temporary file is never left behind
+    import tempfile as tempfile_module
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile_module, "mkstemp", refuse)
+    out = tmp_path / "model.toml"
+    argv = ["scale", str(FULL_CONTROL), "--length", "1:6", "--preset", "mach", "-o", str(out)]
+    code, _, err = _cli(argv, capsys)
+    assert code == 4, err
+    assert f"-o {out}: cannot write the model: Permission denied" in err
+    assert "Traceback" not in err and not list(tmp_path.iterdir())
 
 
 @pytest.mark.parametrize("where", ["folder", "missing-parent"])

@@ -24,7 +24,8 @@ Merge rules (documented for users in ``docs/case-files.md``):
 - tables merge key by key, to any depth; a scalar or an array replaces the base's value, so an
   array of tables (``[[simulation]]``) replaces the base's whole array;
 - a derived provider table (``[aerodynamics]``, ``[actuator]``, ...) whose ``kind`` differs from
-  the base's drops the base's settings of that table (Modelica's ``redeclare``);
+  the base's drops the base's settings of that table (Modelica's ``redeclare``), and so does
+  any nested table with a ``kind`` (``--set simulation.0.disturbance.kind=...``);
 - keys that are alternatives of one another (``mass_ratio`` / ``mass_per_span``,
   ``atmosphere`` + ``altitude`` / ``density`` + ``speed_of_sound``, see
   :data:`aeroscale.case.schema.ALTERNATIVES`): a layer that sets one group drops the other
@@ -36,6 +37,7 @@ Merge rules (documented for users in ``docs/case-files.md``):
 from __future__ import annotations
 
 import copy
+import errno
 import os
 import re
 import tomllib
@@ -214,8 +216,9 @@ def locate(
 # --------------------------------------------------------------------------------- reading
 
 
-#: A case file is a page of TOML; anything this large is not one (and /dev/zero never ends).
-MAX_CASE_BYTES = 4 * 2**20
+#: A case file is a few kilobytes; anything larger than this is refused unread, so that a
+#: device (``/dev/zero``) or a stray data file named as a case cannot hang or exhaust memory.
+MAX_CASE_BYTES = 16 * 1024 * 1024
 
 #: Deepest nesting of arrays and inline tables a case file may have (cases need 2 or 3).
 MAX_NESTING = 50
@@ -228,7 +231,16 @@ def read_text(path: Path, label: str, via: tuple[str, ...] = ()) -> str:
     before it is read, and a file past :data:`MAX_CASE_BYTES` is not read whole.
     """
     try:
-        return _read_case_bytes(path).decode("utf-8-sig")  # a byte-order mark is not TOML
+        data = _read_case_bytes(path)
+        if len(data) > MAX_CASE_BYTES:
+            problem = Problem(
+                f"larger than {MAX_CASE_BYTES // 2**20} MiB: not a case file",
+                file=label,
+                hint="name a .toml case file",
+                via=via,
+            )
+            raise CaseError([problem])
+        return data.decode("utf-8-sig")  # a byte-order mark is not TOML
     except FileNotFoundError:
         problem = Problem("no such file", file=label, hint="check the path", via=via)
     except UnicodeDecodeError as exc:
@@ -249,10 +261,7 @@ def _read_case_bytes(path: Path) -> bytes:
         what = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
         raise OSError(0, f"{what}, not a case file")
     with path.open("rb") as stream:
-        data = stream.read(MAX_CASE_BYTES + 1)
-    if len(data) > MAX_CASE_BYTES:
-        raise OSError(0, f"larger than {MAX_CASE_BYTES // 2**20} MiB, so not a case file")
-    return data
+        return stream.read(MAX_CASE_BYTES + 1)  # the caller refuses a file past the cap
 
 
 def _too_deep(text: str, label: str, via: tuple[str, ...] = ()) -> CaseError:
@@ -354,7 +363,7 @@ def read_chain(top: Layer) -> list[Layer]:
         not a case file (no ``schema``) or one of another schema; each names the whole chain.
     """
     layers = [top]
-    seen: list[Path] = [top.path.resolve()] if top.path is not None else []
+    seen: list[Path] = [_resolved(top.path)] if top.path is not None else []
     while layers[-1].extends is not None:
         derived = layers[-1]
         chain = [layer.label for layer in layers]
@@ -380,10 +389,10 @@ def read_chain(top: Layer) -> list[Layer]:
         base_path = base_dir / target
         label_dir = os.path.dirname(derived.label)
         label = os.path.normpath(os.path.join(label_dir, target)) if label_dir else target
+        resolved = _resolved(base_path)
         try:
-            resolved = base_path.resolve()
             kind = _file_kind(base_path)
-        except OSError as exc:  # a name too long, a loop of links, no permission
+        except OSError as exc:  # a name too long, no permission
             raise _refused(
                 derived,
                 f"base case {target!r} cannot be read: {exc.strerror}",
@@ -451,11 +460,22 @@ def _file_kind(path: Path) -> str:
 
     try:
         mode = path.stat().st_mode
-    except (FileNotFoundError, NotADirectoryError):
-        return "missing"
+    except OSError as exc:
+        if exc.errno in (errno.ENOENT, errno.ENOTDIR, errno.ELOOP):  # ELOOP: a loop of links
+            return "missing"
+        raise
     if stat.S_ISDIR(mode):
         return "a folder"
     return "file" if stat.S_ISREG(mode) else "not a regular file"
+
+
+def _resolved(path: Path) -> Path:
+    """``path`` made absolute with its symbolic links followed; a loop of links (which
+    ``Path.resolve`` raises on) is left unresolved, and reading the file reports it."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):
+        return Path(os.path.abspath(path))
 
 
 def _refused(derived: Layer, message: str, hint: str, files: list[str]) -> CaseError:
@@ -494,8 +514,11 @@ def _merge_table(
     origins: dict[KeyPath, Origin],
     source_origins: Mapping[KeyPath, Origin],
 ) -> None:
-    if len(path) == 1 and path[0] in PROVIDER_TABLES and "kind" in source:
-        default_kind = PROVIDER_TABLES[str(path[0])][1]
+    if path and "kind" in source:
+        # a provider table's kind may be its default; a nested one (a simulation's
+        # disturbance, reached by --set simulation.0.disturbance...) is redeclared the same way
+        provider = len(path) == 1 and path[0] in PROVIDER_TABLES
+        default_kind = PROVIDER_TABLES[str(path[0])][1] if provider else source["kind"]
         if target.get("kind", default_kind) != source["kind"]:
             target.clear()  # redeclare: the old provider's settings must not leak
             _drop(origins, path)
@@ -515,6 +538,29 @@ def _merge_table(
         existing = target.get(key)
         if isinstance(value, dict) and isinstance(existing, dict):
             _merge_table(existing, value, child, origins, source_origins)
+        elif (
+            isinstance(value, dict)
+            and value
+            and not _indexes(value)
+            and isinstance(existing, list)
+            and existing
+            and all(isinstance(item, dict) for item in existing)
+        ):
+            # simulation.-1.duration or simulation.x.duration: not an index of the array
+            # (it would replace the whole array of tables by a table)
+            wrong = next(k for k in value if not isinstance(k, int))
+            raise CaseError(
+                [
+                    _problem(
+                        f"the [[{key}]] entries are modified by index, not {wrong!r}",
+                        source_origins.get((*child, wrong)) or source_origins.get(child),
+                        child,
+                        f"indexes start at 0 and end at {len(existing) - 1}, e.g. "
+                        f"{'.'.join(map(str, child))}.0.KEY=...; write [[{key}]] to replace "
+                        "every entry",
+                    )
+                ]
+            )
         elif isinstance(key, str) and isinstance(value, dict) and _indexes(value):
             # a modifier into an array of tables: simulation.0.duration
             entries = existing if isinstance(existing, list) else []

@@ -175,6 +175,8 @@ class ProblemCollector:
             choices = [c.strip(" '\"") for c in str(expected).replace(" or ", ",").split(",")]
             close = did_you_mean(str(raw), choices) if isinstance(raw, str) else None
             return f"expected {expected}, got {show(raw)}", close
+        if kind == "finite_number":  # Settings refuse NaN and ±inf (allow_inf_nan=False)
+            return f"expected a finite number, got {show(raw)}", None
         if kind in ("float_parsing", "float_type", "int_parsing", "int_type", "int_from_float"):
             wanted = "a whole number" if kind.startswith("int") else "a number"
             return f"expected {wanted}, got {show(raw)}", None

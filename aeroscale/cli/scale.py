@@ -46,6 +46,13 @@ def scale_command(
         except ScalingError as exc:
             raise UsageError(f"--{key} {text}: {exc} ({exc.hint})") from None
     full = load_case(full_path)
+    target = output.resolve()
+    for file in full.chain:  # the model extends them all: --force must not replace one
+        if Path(file).resolve() == target:
+            raise UsageError(
+                f"-o {output}: is {'the full-scale case' if file == full.chain[0] else 'a base'}"
+                f" {file}, which the model extends; name a new file"
+            )
     registry = default_registry()
     settings = SimilaritySettings.model_validate(
         {"preset": preset, **factors, "damping": damping, "gas": gas}
@@ -64,18 +71,22 @@ def scale_command(
     if damping != "kept":
         table["damping"] = damping
     model_name = name or f"{full.name}-{preset or 'scaled'}-{_ratio_text(length)}"
-    text = scaled_case_text(
-        full_path,
-        rule,
-        preset,
-        scaling_table=table,
-        output_path=output,
-        name=model_name,
-        description=f"Scaled model of {full.name} ({preset or 'explicit factors'}, "
-        f"length {length}).",
-        damping=damping,
-        full=full,
-    )
+    try:
+        text = scaled_case_text(
+            full_path,
+            rule,
+            preset,
+            scaling_table=table,
+            output_path=output,
+            name=model_name,
+            description=f"Scaled model of {full.name} ({preset or 'explicit factors'}, "
+            f"length {length}).",
+            damping=damping,
+            full=full,
+        )
+    except ScalingError as exc:  # a scaled value out of range: the factors are the cause
+        given = " ".join(f"--{k} {v}" for k, v in options.items() if v is not None)
+        raise UsageError(f"{given}: {exc} ({exc.hint})") from None
     # The file must load as written before it is written (nothing half-made is left behind).
     model = load_case_text(text, str(output), output.resolve(), registry)
     broken = [
@@ -83,7 +94,10 @@ def scale_command(
         for row in compare(full, model)
         if row.status == BROKEN
     ]
-    _write_atomically(output, text)
+    try:
+        _write_atomically(output, text)
+    except OSError as exc:  # as for run's outputs (aeroscale.output): the option's fault
+        raise UsageError(f"-o {output}: cannot write the model: {exc.strerror}") from None
     print(f"written: {output}")
     f = rule.factors
     print(f"factors: length {f.length:.6g}, velocity {f.velocity:.6g}, density {f.density:.6g}")

@@ -10,17 +10,22 @@ is sampled: u_k = −K x_k (or −K x̂_k with an observer) is held over [t̄_k,
 nonlinearity is the actuator saturation:
 
 1. **Hinge moment**: the command is clipped to |H̄| ≤ H̄_max (the actuator's force limit).
-2. **Deflection and rate stops**: from the exact discrete map, β_{k+1} = Φ_β x_k + Γ_β u and
-   β'_{k+1} = Φ_β' x_k + Γ_β' u are affine in u, so |β_{k+1}| ≤ β_max and |β'_{k+1}| ≤ β'_max
-   define an interval of admissible u. The moment is projected onto that interval: a command
-   that would carry the flap past a limit is reduced to the value that brings it exactly to the
-   limit at the next sample. Where the projection needs more than H̄_max (the air loads push
-   the flap against a stop), the excess is the reaction of a mechanical stop
-   (``stop_moment``); the actuator moment stays within H̄_max.
-3. If the deflection and rate intervals do not intersect (not met in practice: to first order
-   in Δt̄ they always do when the current sample is within the limits), deflection has
-   priority and the rate is then limited by an impulsive stop reaction that changes only
-   q' (by M⁻¹ e_β J), never q or η_a.
+2. **Rate stop**: from the exact discrete map, β'_{k+1} = Φ_β' x_k + Γ_β' u is affine in u, so
+   |β'_{k+1}| ≤ β'_max is an interval of u; a command outside it is reduced to the value that
+   brings the rate exactly to the limit at the next sample.
+3. **Deflection stop, landing**: likewise β_{k+1} = Φ_β x_k + Γ_β u; a command that would carry
+   the flap past β_max is reduced to the value that lands it on β_max at the next sample
+   (deflection has priority over the rate). If the flap then moves into the stop, an inelastic
+   impact — an impulsive reaction that changes only q' (by M⁻¹ e_β J, never q or η_a) — brings
+   β' to 0 and the flap is locked.
+4. **Deflection stop, locked**: β = ±β_max, β' = 0; the stop's reaction keeps β'' = 0, so the
+   motion is x' = P A x + P B_g w with P = I − B e_β'ᵀ/B_β' (the actuator's moment drops out),
+   discretised exactly. At each sample, if the free step with the actuator's moment would
+   leave β inside the limit, the flap is released. This model never inverts the sampled plant
+   from u to β while on the stop: that inversion (relative degree 2, a sampling zero near −1)
+   amplified rounding at every step (docs/theory.md §9.5).
+5. The actuator moment stays within H̄_max; the excess a landing needs, and the held
+   equivalent of the reaction while locked, is the mechanical stop's (``stop_moment``).
 
 Limits are therefore never exceeded at the samples (to a relative 1e-12 margin kept inside
 them for rounding). Between samples the exact motion can overshoot by O(Δt̄²) — not
@@ -418,6 +423,11 @@ def simulate(
             else "check the actuator's force direction",
         )
     b_col = b[:, 0]
+    if limits is not None and b_col[ri] <= 0.0:
+        raise AnalysisError(
+            f"the control does not accelerate the flap (B_β' = {b_col[ri]:.3g})",
+            "check the actuator's force direction",
+        )
 
     n_samples = steps + 1
     time = np.linspace(0.0, duration, n_samples)
@@ -459,6 +469,20 @@ def simulate(
     if estimator is not None and output_matrix is None:
         raise ValueError("an estimator needs the output matrix")
     c_mat = output_matrix
+    # The locked flap (see the module docstring, 4.): a stop reaction along the flap's
+    # generalized-force direction B keeps β'' = 0, so x' = P A x (+ P B_g w) with
+    # P = I − B e_β'ᵀ / B_β'; discretised exactly like the free plant.
+    big_lock = dist_big_lock = None
+    if limits is not None:
+        proj = np.eye(n) - np.outer(b_col, np.eye(n)[ri]) / b_col[ri]
+        if disturbance_input is not None and dist_x is not None:
+            phi_lock, gam_w_lock = zoh(proj @ a, proj @ disturbance_input, dt)
+            dist_lock = w @ gam_w_lock.T
+            dist_big_lock = np.hstack([dist_lock, dist_lock @ rows.T])
+        else:
+            phi_lock, _ = zoh(proj @ a, b, dt)
+        big_lock = np.vstack([phi_lock, rows @ phi_lock])
+    lock = 0.0  # 0 free, ±1 locked on the ±β_max stop
     beta_limit = math.inf if limits is None else limits.deflection
     rate_limit = math.inf if limits is None else limits.rate
     z = np.empty(n + 3)
@@ -483,21 +507,47 @@ def simulate(
             u, code = hm, SAT_HINGE
         elif u < -hm:
             u, code = -hm, SAT_HINGE
-        impulse = False
+        if lock != 0.0 and lock * (p_b + g_b * u) < bm:
+            lock = 0.0  # the loads and the actuator pull the flap off its stop
+        if lock != 0.0:
+            # Locked on the stop: the actuator's moment (clipped) is reported; the motion is
+            # the constrained one, whatever the moment. stop: the held-equivalent reaction,
+            # the moment that a free step would need to stay at β_max (reported, and given to
+            # the estimator as the flap's total moment; it feeds nothing back into the plant).
+            u_eq = (lock * bm - p_b) / g_b
+            commanded[k] = cmd
+            moment[k] = u
+            stop[k] = u_eq - u
+            codes[k] = code | SAT_DEFLECTION | SAT_STOP
+            if k == steps:
+                break
+            assert big_lock is not None
+            np.dot(big_lock, x, out=z)
+            if k < last_active:
+                assert dist_big_lock is not None
+                z += dist_big_lock[k]
+            z[fi] = lock * bm  # exact: remove the rounding of the constrained map
+            z[ri] = 0.0
+            states[k + 1] = z[:n]
+            x = states[k + 1]
+            cmd, p_b, p_r = (rows @ x).tolist()
+            if estimator is not None:
+                estimator.predict(u_eq)
+            continue
+        landing = 0.0
         if limits is not None:
             lo_b, hi_b = (-bm - p_b) / g_b, (bm - p_b) / g_b
             lo_r, hi_r = (-rm - p_r) / g_r, (rm - p_r) / g_r
-            lo = lo_b if lo_b > lo_r else lo_r
-            hi = hi_b if hi_b < hi_r else hi_r
-            if lo <= hi:
-                if u < lo:
-                    u, code = lo, code | (SAT_DEFLECTION if lo == lo_b else SAT_RATE)
-                elif u > hi:
-                    u, code = hi, code | (SAT_DEFLECTION if hi == hi_b else SAT_RATE)
-            else:  # deflection has priority; the rate is then held by an impulsive stop
-                impulse = True
-                u = lo_b if u < lo_b else (hi_b if u > hi_b else u)
-                code |= SAT_DEFLECTION
+            # The rate limit first, then the deflection (it has priority): a command that
+            # would carry β past β_max lands the flap on its stop at the next sample.
+            if u < lo_r:
+                u, code = lo_r, code | SAT_RATE
+            elif u > hi_r:
+                u, code = hi_r, code | SAT_RATE
+            if u < lo_b:
+                u, code, landing = lo_b, (code & ~SAT_RATE) | SAT_DEFLECTION, -1.0
+            elif u > hi_b:
+                u, code, landing = hi_b, (code & ~SAT_RATE) | SAT_DEFLECTION, 1.0
         act = -hm if u < -hm else (hm if u > hm else u)
         commanded[k] = cmd
         moment[k] = act
@@ -514,11 +564,21 @@ def simulate(
         if k < last_active:
             assert dist_big is not None
             z += dist_big[k]
-        rate_next = z.item(ri)
-        if impulse and abs(rate_next) > rm:
-            np.multiply(b_big, (math.copysign(rm, rate_next) - rate_next) / b_col[ri], out=tmp)
-            z += tmp
-            code |= SAT_IMPULSE
+        if landing != 0.0:
+            rate_next = z.item(ri)
+            if landing * rate_next > 0.0:
+                # Inelastic impact on the stop: an impulsive reaction along B (it changes q'
+                # only) brings β' to 0, and the flap is locked from this sample on.
+                np.multiply(b_big, -rate_next / b_col[ri], out=tmp)
+                z += tmp
+                z[fi] = landing * bm
+                z[ri] = 0.0
+                lock = landing
+                code |= SAT_IMPULSE
+            elif abs(rate_next) > rm:  # touching the stop while moving off it too fast
+                np.multiply(b_big, (math.copysign(rm, rate_next) - rate_next) / b_col[ri], out=tmp)
+                z += tmp
+                code |= SAT_IMPULSE
         # Rounding guard: the projection keeps β, β' a relative 1e-12 inside the limits, so
         # these clips only ever remove rounding (a few ulps of ‖x‖).
         beta_next = z.item(fi)

@@ -58,7 +58,14 @@ def _flags(speeds: FloatArray, padded: ComplexArray) -> NDArray[np.bool_]:
     """Which steps to halve: a root moves fast or by more than a third of its distance to
     its nearest neighbour, the root count changes, or an oscillatory root is within half
     its step's motion of Re λ = 0 (it could cross and come back)."""
-    prev, cur = padded[:-1], padded[1:]
+    return _step_flags(speeds[:-1], speeds[1:], padded[:-1], padded[1:])
+
+
+def _step_flags(
+    low: FloatArray, high: FloatArray, prev: ComplexArray, cur: ComplexArray
+) -> NDArray[np.bool_]:
+    """:func:`_flags` of the steps from speeds ``low`` (roots ``prev``, one row per step) to
+    ``high`` (roots ``cur``): each step's flag depends on its two ends only."""
     distance = np.abs(prev[:, :, None] - cur[:, None, :])
     distance = np.where(np.isnan(distance), np.inf, distance)
     to_cur = distance.min(axis=2)  # (ns-1, c): each earlier root to its nearest later one
@@ -68,12 +75,11 @@ def _flags(speeds: FloatArray, padded: ComplexArray) -> NDArray[np.bool_]:
     scale = np.maximum(np.abs(np.where(finite, prev, 0.0)), 0.1)
     oscillatory = finite & (prev.imag > OSCILLATORY) & (other.imag > OSCILLATORY)
     moving = finite & (to_cur > FAST_MOTION * scale)
-    step = np.diff(speeds)
-    coarse = step > COUNT_STEP * speeds[1:]
+    step = high - low
+    coarse = step > COUNT_STEP * high
     # Real roots move fast near the folds where pairs of them meet: refined less finely.
     fast = np.any(moving & oscillatory, axis=1) | (np.any(moving, axis=1) & coarse)
-    counts = np.isfinite(padded).sum(axis=1)
-    changed = (counts[:-1] != counts[1:]) & coarse
+    changed = (np.isfinite(prev).sum(axis=1) != np.isfinite(cur).sum(axis=1)) & coarse
     top = np.maximum(prev.real, other.real)
     near = np.any(
         oscillatory & (top < 0.0) & (top > -0.5 * to_cur) & (to_cur > 1e-3 * scale), axis=1
@@ -84,7 +90,7 @@ def _flags(speeds: FloatArray, padded: ComplexArray) -> NDArray[np.bool_]:
     own = np.abs(prev[:, :, None] - prev[:, None, :])
     own = np.where(np.isnan(own) | (own == 0.0), np.inf, own)
     crowded = np.any(oscillatory & (to_cur > SEPARATION * own.min(axis=2)), axis=1)
-    wide = step > MIN_STEP * speeds[1:]
+    wide = step > MIN_STEP * high
     return np.asarray((fast | changed | near | crowded) & wide)
 
 
@@ -99,8 +105,9 @@ def adaptive(roots_at: RootsAt, grid: FloatArray) -> tuple[FloatArray, list[Comp
     """
     speeds = np.asarray(grid, dtype=float)
     sets = roots_at(speeds)
+    flags = _flags(speeds, pad(sets))
     for _ in range(MAX_PASSES):
-        flagged = np.flatnonzero(_flags(speeds, pad(sets)))
+        flagged = np.flatnonzero(flags)
         if flagged.size == 0:
             return speeds, sets, True
         if speeds.size + flagged.size > MAX_SPEEDS:
@@ -111,7 +118,22 @@ def adaptive(roots_at: RootsAt, grid: FloatArray) -> tuple[FloatArray, list[Comp
         merged = [*sets, *new_sets]
         speeds = np.concatenate([speeds, new])[order]
         sets = [merged[i] for i in order]
-    return speeds, sets, not _flags(speeds, pad(sets)).any()
+        # Only the halves of the steps just split can be flagged: every other step keeps
+        # its two ends, and a step's flag depends on its ends alone.
+        fresh = order >= speeds.size - new.size  # the new speeds' places in the merged grid
+        steps = np.flatnonzero(fresh[:-1] | fresh[1:])
+        padded = pad(sets)
+        flags = np.zeros(speeds.size - 1, dtype=bool)
+        flags[steps] = _step_flags(
+            speeds[steps], speeds[steps + 1], padded[steps], padded[steps + 1]
+        )
+    return speeds, sets, not flags.any()
+
+
+def _distinct(indices: NDArray[np.intp], size: int) -> bool:
+    """No index repeated (``np.unique`` costs several times more on these short arrays, and
+    this test runs at every step of every sweep)."""
+    return indices.size == 0 or int(np.bincount(indices, minlength=size).max()) <= 1
 
 
 def assign(cost: FloatArray) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
@@ -127,11 +149,11 @@ def assign(cost: FloatArray) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
         return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
     if rows <= cols:
         nearest = np.argmin(cost, axis=1)
-        if np.unique(nearest).size == rows:
+        if _distinct(nearest, cols):
             return np.arange(rows), np.asarray(nearest)
     else:  # the same bound over the columns
         nearest = np.argmin(cost, axis=0)
-        if np.unique(nearest).size == cols:
+        if _distinct(nearest, rows):
             order = np.argsort(nearest)
             return np.asarray(nearest[order]), np.asarray(order)
     from scipy.optimize import linear_sum_assignment
@@ -153,7 +175,7 @@ def pair(
     rows, cols = cost.shape
     if rows <= cols:
         nearest = np.argmin(cost, axis=1) if rows and cols else np.zeros(0, dtype=np.intp)
-        if np.unique(nearest).size == rows:
+        if _distinct(nearest, cols):
             return np.arange(rows), np.asarray(nearest)
     real_p = np.flatnonzero(np.abs(predicted.imag) <= OSCILLATORY)
     real_c = np.flatnonzero(np.abs(current.imag) <= OSCILLATORY)
@@ -166,7 +188,7 @@ def pair(
         for sign in (1.0, -1.0):
             half_p = np.flatnonzero(sign * predicted.imag > OSCILLATORY)
             half_c = np.flatnonzero(sign * current.imag > OSCILLATORY)
-            r, c = assign(cost[np.ix_(half_p, half_c)])
+            r, c = assign(cost[half_p][:, half_c])
             rows_out.append(half_p[r])
             cols_out.append(half_c[c])
         return np.concatenate(rows_out), np.concatenate(cols_out)
@@ -195,38 +217,41 @@ def track_sets(
         r, c = assign(np.abs(np.asarray(seeds)[:, None] - first[None, :]))
         order = list(c[np.argsort(r)])
         order += [j for j in range(first.size) if j not in set(order)]
-        columns = [[first[j]] for j in order]
-    else:
-        columns = [[z] for z in first]
+        first = first[np.asarray(order, dtype=np.intp)]
+    # One row per speed, one column per root followed (NaN where it has no root); columns
+    # are added as roots appear. Arrays rather than lists of scalars: this loop runs at every
+    # step of every sweep and was most of a study variant's cost.
+    capacity = max(1, 2 * first.size)
+    out = np.full((ns, capacity), np.nan + 0j)
+    n_columns = first.size
+    if ns:
+        out[0, :n_columns] = first
     lost: list[tuple[int, int]] = []
     for i in range(1, ns):
         current = sets[i]
-        alive = [j for j, col in enumerate(columns) if len(col) == i and np.isfinite(col[-1])]
-        predicted = []
-        for j in alive:
-            col = columns[j]
-            if len(col) >= 2 and np.isfinite(col[-2]):
-                ratio = (speeds[i] - speeds[i - 1]) / (speeds[i - 1] - speeds[i - 2])
-                predicted.append(col[-1] + ratio * (col[-1] - col[-2]))
-            else:
-                predicted.append(col[-1])
-        r, c = pair(np.asarray(predicted, dtype=complex).reshape(len(alive)), current)
-        taken = set()
-        for row, col in zip(r, c, strict=True):
-            columns[alive[int(row)]].append(current[int(col)])
-            taken.add(int(col))
-        for j, col in enumerate(columns):
-            if len(col) == i:
-                if np.isfinite(col[-1]) and j in alive:
-                    lost.append((i, j))
-                col.append(np.nan + 0j)
-        for k in range(current.size):
-            if k not in taken:
-                columns.append([np.nan + 0j] * i + [current[k]])
-    out = np.full((ns, len(columns)), np.nan + 0j)
-    for j, col in enumerate(columns):
-        out[: len(col), j] = col
-    return out, lost
+        alive = np.flatnonzero(np.isfinite(out[i - 1, :n_columns]))
+        predicted = out[i - 1, alive]
+        if i >= 2:
+            before = out[i - 2, alive]
+            ratio = (speeds[i] - speeds[i - 1]) / (speeds[i - 1] - speeds[i - 2])
+            known = np.isfinite(before)
+            predicted = np.where(known, predicted + ratio * (predicted - before), predicted)
+        r, c = pair(predicted, current)
+        out[i, alive[r]] = current[c]
+        unmatched = np.ones(alive.size, dtype=bool)
+        unmatched[r] = False
+        lost.extend((i, int(j)) for j in alive[unmatched])
+        fresh = np.ones(current.size, dtype=bool)
+        fresh[c] = False
+        new = current[fresh]
+        if new.size:
+            if n_columns + new.size > out.shape[1]:
+                grown = np.full((ns, 2 * (n_columns + new.size)), np.nan + 0j)
+                grown[:, :n_columns] = out[:, :n_columns]
+                out = grown
+            out[i, n_columns : n_columns + new.size] = new
+            n_columns += new.size
+    return out[:, :n_columns], lost
 
 
 @dataclass(frozen=True)

@@ -91,7 +91,7 @@ def test_check_prints_the_resolved_case(capsys):
     assert resolved["flow"]["speed_of_sound"] == pytest.approx(340.294)
     assert resolved["flow"]["mach"] == "matched"
     # defaults filled in
-    assert resolved["stability"]["steps"] == 200
+    assert resolved["stability"]["steps"] == 50
     assert resolved["stability"]["tolerance"] == 1e-6
     assert resolved["approximation"]["frequency_count"] == 27
     assert resolved["approximation"]["constrain_steady"] is True

@@ -8,6 +8,7 @@ import pytest
 
 from aeroscale.case.load import load_case
 from aeroscale.engine import run
+from tests._golden import differences, golden_path
 from tests.conftest import CASES
 
 ALL_CASES = sorted(CASES.rglob("*.toml"))
@@ -32,6 +33,10 @@ def test_case_validates_and_runs(path):
     assert flutter["speed_si"] == pytest.approx(case.scales.speed(flutter["speed"]))
     for simulation in document["simulations"]:
         assert simulation["name"]
+    # Behaviour unchanged: the document reproduces the frozen one (tests/_golden.py says how
+    # and when to regenerate it, and why the tolerance).
+    golden = json.loads(golden_path(path).read_text())
+    assert differences(golden, document) == []
 
 
 CONTROL_CASES = [p for p in ALL_CASES if "[actuator]" in p.read_text()]

@@ -25,9 +25,14 @@ from aeroscale.results import Results
 
 
 def write_outputs(
-    case: Case, results: Results, folder: Path, recorders: list[RecorderProvider]
+    case: Case,
+    results: Results,
+    folder: Path,
+    recorders: list[RecorderProvider],
+    extra: Mapping[str, tuple[str, Callable[[Path], object]]] | None = None,
 ) -> dict[str, Path]:
-    """Write results.json, the resolved case and each recorder's file into ``folder``.
+    """Write results.json, the resolved case, each recorder's file and the ``extra`` writers
+    (role → (file name, writer), e.g. the report) into ``folder``.
 
     The files are assembled in a staging folder beside the destination and moved in (see
     :func:`write_folder`): only files an earlier run wrote are ever replaced.
@@ -54,6 +59,7 @@ def write_outputs(
             f"{folder.name}{recorder.suffix}",
             _recorder_writer(recorder, results),
         )
+    writers.update(extra or {})
     return write_folder(folder, writers)
 
 

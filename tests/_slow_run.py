@@ -56,8 +56,8 @@ def _patch(stage: str, ready: Path) -> None:
     else:
         real_write = aeroscale.cli.run.write_outputs
 
-        def slow_write(case, results, folder, recorders):
-            return real_write(case, results, folder, [*recorders, _SlowRecorder(ready)])
+        def slow_write(case, results, folder, recorders, extra=None):
+            return real_write(case, results, folder, [*recorders, _SlowRecorder(ready)], extra)
 
         aeroscale.cli.run.write_outputs = slow_write  # type: ignore[assignment]
 

@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from aeroscale.folder import MANIFEST, read_manifest
 from tests.conftest import ROOT, run_cli
 
@@ -227,3 +229,26 @@ def test_a_symbolic_link_to_a_folder_is_written_through(capsys, tmp_path):
     assert link.is_symlink()
     assert read_manifest(target) == ["case.resolved.toml", "results.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "real"]
+
+
+def test_run_report_is_listed_in_the_manifest_and_removed_by_a_run_without_it(tmp_path):
+    """``run --report`` stages report.html with the other files: the manifest lists it, and a
+    later run without ``--report`` removes it rather than leave a page of older results."""
+    from aeroscale.cli import main
+    from aeroscale.folder import read_manifest
+    from tests.conftest import CASES
+
+    case = str(CASES / "textbook" / "hodges_pierce.toml")
+    folder = tmp_path / "run"
+
+    def run(*options: str) -> None:
+        with pytest.raises(SystemExit) as exit_info:
+            main(["run", case, "-o", str(folder), "--no-record", "--json", *options])
+        assert exit_info.value.code == 0
+
+    run("--report")
+    assert "report.html" in (read_manifest(folder) or [])
+    assert (folder / "report.html").stat().st_size > 0
+    run()
+    assert not (folder / "report.html").exists()
+    assert "report.html" not in (read_manifest(folder) or [])

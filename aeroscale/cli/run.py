@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -98,10 +99,11 @@ def _run_into(
             recorder = provider()
             assert isinstance(recorder, RecorderProvider)
             recorders.append(recorder)
-    written = write_outputs(case, results, folder, recorders)
+    # The report is staged with the other files, so it is listed in the folder's manifest (a
+    # later run without --report removes it rather than leave a page of older results).
+    extra = {"report": report_writer(case, results, folder, path, settings or [])} if report else {}
+    written = write_outputs(case, results, folder, recorders, extra)
     document: dict[str, Any] = results.to_json()
-    if report:
-        written["report"] = write_report(case, results, folder, path, settings or [])
     if not json_only:
         print(summary(results, case))
         print("written: " + ", ".join(str(p) for p in written.values()), file=sys.stdout)
@@ -124,8 +126,10 @@ def _check_recording_size(case: Case, path: Path) -> None:
         )
 
 
-def write_report(case: Any, results: Any, folder: Path, path: Path, settings: list[str]) -> Path:
-    """``folder/report.html`` from the run in memory (nothing recomputed)."""
+def report_writer(
+    case: Any, results: Any, folder: Path, path: Path, settings: list[str]
+) -> tuple[str, Callable[[Path], object]]:
+    """The writer of ``folder/report.html`` from the run in memory (nothing recomputed)."""
     import shlex
 
     from aeroscale.case.render import render_resolved
@@ -143,6 +147,4 @@ def write_report(case: Any, results: Any, folder: Path, path: Path, settings: li
         results,
         command=shlex.join(words),
     )
-    target = folder / "report.html"
-    write_text_atomic(target, render_run(data))
-    return target
+    return "report.html", lambda target: write_text_atomic(target, render_run(data))

@@ -405,23 +405,111 @@ def test_panel_count_is_raised_to_put_the_hinge_on_an_edge():
     assert p.effective_panels == 40
 
 
-def test_hinge_that_no_lattice_honours_is_an_error_with_what_would_work():
+def test_hinge_off_every_coarse_edge_gets_a_two_block_lattice():
+    # c = 0.59 lies on a uniform edge only for N ∈ 200ℤ; c = 0.7312345 on none within
+    # max_panels. Both get two uniform blocks meeting at the hinge, widths within 0.5 %, each
+    # refined by 2 per Richardson level (so the hinge is an edge of every lattice).
     p = DoubletLatticeAerodynamics()
-    geometry = AeroGeometry(-0.2, 0.7312345)
-    with pytest.raises(ValueError, match="panel edge") as info:
-        p.loads(np.array([0.3]), 0.5, geometry)
-    assert "c = 0.7 or c = 0.75 with 40 panels" in str(info.value)  # what would work
-    section = _section(hinge=0.7312345)
-    (problem,) = p.check(CaseContext(section=section, mach=0.5))
-    assert (problem.section, problem.key) == ("section.flap", "hinge")
+    for hinge in (0.59, 0.7312345):
+        (plan,) = p.lattices(np.array([0.3]), 0.5, AeroGeometry(-0.2, hinge))
+        n1, n = plan.hinge_panel[0], plan.panels[0]
+        assert 40 <= n <= 80
+        assert abs((1 - hinge) * n1 / ((1 + hinge) * (n - n1)) - 1) <= dlm.WIDTH_MISMATCH
+        assert plan.panels == (n, 2 * n, 4 * n)
+        assert plan.hinge_panel == (n1, 2 * n1, 4 * n1)
+        assert p.check(CaseContext(section=_section(hinge=hinge), mach=0.5)) == []
+    assert p.lattices(np.array([0.3]), 0.5, AeroGeometry(-0.2, 0.59))[0].panels[0] == 44
+    # At high k the uniform 200-panel lattice (hinge on its edge) is cheaper and is used.
+    (high,) = p.lattices(np.array([10.0]), 0.5, AeroGeometry(-0.2, 0.59))
+    assert (high.panels[0], high.hinge_panel[0]) == (200, 159)
+
+
+def _dense_kernel(k, mach, hinge, n1, n2):
+    """Every K(x_i − ξ_j) of the two-block lattice evaluated directly (no interpolation)."""
+    edges = np.concatenate([np.linspace(-1, hinge, n1 + 1)[:-1], np.linspace(hinge, 1, n2 + 1)])
+    w = np.diff(edges)
+    sep = (edges[:-1] + 0.75 * w)[:, None] - (edges[:-1] + 0.25 * w)[None, :]
+    unique, inverse = np.unique(sep, return_inverse=True)
+    return _possio.kernel(k, unique, mach)[:, inverse.reshape(sep.shape)]
+
+
+@pytest.mark.parametrize("mach", [0.0, 0.5, 0.9])
+def test_two_block_kernel_interpolation_matches_direct_evaluation(mach):
+    # Off-diagonal blocks are interpolated quadratically in the width mismatch (three exact
+    # values per diagonal). Measured ≤ 8e-10 of the largest entry for c = 0.59 on its coarsest
+    # and finest lattices (mismatch 0.28 %); 1e-8 leaves room and is 10⁴ below the lattice error.
+    k = np.array([0.0, 0.3, 1.0, 5.0])
+    for n1, n2 in ((35, 9), (140, 36)):
+        exact = _dense_kernel(k, mach, 0.59, n1, n2)
+        got = dlm.two_block_kernel(k, mach, 0.59, n1, n2)
+        assert np.abs(got - exact).max() <= 1e-8 * np.abs(exact).max()
+    # Widths 10 % apart (never planned by default): every value is evaluated directly. Only the
+    # wake integral's composite quadrature differs (its pieces break at each separation of the
+    # set evaluated together): measured 5e-10.
+    exact = _dense_kernel(k, mach, -0.5, 11, 30)
+    got = dlm.two_block_kernel(k, mach, -0.5, 11, 30)
+    assert np.abs(got - exact).max() <= 5e-9 * np.abs(exact).max()
+
+
+@pytest.mark.parametrize("mach", [0.0, 0.7])
+def test_two_block_lattice_is_the_uniform_one_when_the_widths_are_equal(mach, monkeypatch):
+    # c = 0.8 with 36 + 4 panels: the two blocks have equal widths, so the two-block lattice is
+    # the uniform one; forced through the two-block path it must give the same Q. The kernel is
+    # then evaluated on other separation sets (the wake integral's quadrature pieces differ),
+    # so agreement is to the quadrature's accuracy, not bit for bit: measured ≤ 1e-12.
+    k = np.array([0.0, 0.4, 1.3])
+    uniform = lattice_loads(k, mach, -0.2, 0.8, 40, 36)
+    monkeypatch.setattr(dlm, "HINGE_TOLERANCE", -1.0)  # never "on the uniform edge"
+    blocks = lattice_loads(k, mach, -0.2, 0.8, 40, 36)
+    assert np.abs(blocks - uniform).max() <= 1e-9 * np.abs(uniform).max()
+
+
+@pytest.mark.skipif(theodorsen_loads is None, reason="theodorsen provider not available")
+@pytest.mark.parametrize("hinge", [0.59, 0.7312345, -0.33])
+def test_two_block_lattice_matches_theodorsen_at_zero_mach(hinge):
+    # Incompressible closed form for a hinge on no coarse uniform edge. The uniform lattices
+    # meet Theodorsen to 6.3e-5 (docs/theory.md); the two-block ones measured 1.3e-5, 1.7e-5 and
+    # 4.6e-6 (so the limit fails on a 6-fold loss).
+    k = np.array([0.0, 0.05, 0.3, 0.7, 1.3])
+    geometry = AeroGeometry(-0.2, hinge)
+    q = DoubletLatticeAerodynamics().loads(k, 0.0, geometry)
+    assert entry_error(q, theodorsen_loads(k, -0.2, hinge)) < 1e-4
+
+
+def test_two_block_lattice_converges_like_the_uniform_one():
+    # c = 0.59 at M = 0.5 against the uniform lattices that have the hinge on an edge
+    # (200·2^j panels, four levels: an independent lattice). Raw two-block lattice: first order
+    # (ratio 2 per halving, measured 1.97–1.98); three Richardson levels: measured ratio 6.4
+    # (order 2.7, as the uniform lattice's 2.7–3.0), error 1.4e-5 from 44 coarse panels.
+    k = np.array([0.0, 0.5])
+    mach, c = 0.5, 0.59
+    ref = richardson(
+        [lattice_loads(k, mach, -0.2, c, n, n * 159 // 200) for n in (200, 400, 800, 1600)]
+    )
+    raw = [entry_error(lattice_loads(k, mach, -0.2, c, 44 * m, 35 * m), ref) for m in (1, 2)]
+    p = DoubletLatticeAerodynamics()
+    ext = [
+        entry_error(
+            richardson(
+                [lattice_loads(k, mach, -0.2, c, 44 * m * 2**j, 35 * m * 2**j) for j in range(3)]
+            ),
+            ref,
+        )
+        for m in (1, 2)
+    ]
+    assert 1.8 < raw[0] / raw[1] < 2.2
+    assert ext[0] / ext[1] > 5.0
+    assert ext[0] < 3e-5
+    assert entry_error(p.loads(k, mach, AeroGeometry(-0.2, c)), ref) == pytest.approx(ext[0])
 
 
 # --------------------------------------------------------------------------------------------
 # Bad input
 # --------------------------------------------------------------------------------------------
 def test_tiny_flap_needing_too_many_panels_names_the_hinge():
-    # c = 0.99: the hinge is on an edge only for N ∈ 200ℤ, four flap panels need N = 800 > 640.
-    with pytest.raises(ValueError, match=r"hinge c = 0.99 needs 800 panels.*c = 0.8 with 40"):
+    # c = 0.99: four flap panels of the main panels' width need N = 800 coarse panels, 3200 on
+    # the finest of three levels > 2560.
+    with pytest.raises(ValueError, match=r"hinge c = 0.99 needs 3200 panels.*raise max_panels"):
         DoubletLatticeAerodynamics().loads(np.array([0.3]), 0.5, AeroGeometry(-0.2, 0.99))
     # Allowed once max_panels admits it (accuracy then as for any hinge on an edge).
     p = provider(max_panels=3200)

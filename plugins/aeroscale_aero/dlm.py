@@ -7,9 +7,12 @@ integral equation (see :mod:`aeroscale_aero._possio`):
 
     w̄(x_i) = −(1/β) Σ_j P_j K(x_i − ξ_j; k, M).
 
-Because the panels are equal, K depends on i − j only and the influence matrix is Toeplitz:
-2N − 1 kernel values per reduced frequency. The flap hinge lies on a panel edge. Lift, moment
-about the elastic axis and hinge moment are sums over the panels. The lattice error is a power
+Where the panels are equal, K depends on i − j only and the influence matrix is Toeplitz:
+2N − 1 kernel values per reduced frequency. The flap hinge lies on a panel edge: of a uniform
+lattice where one with about the panels asked for exists, otherwise of a two-block lattice
+(n₁ equal panels on [−1, c], n₂ on [c, 1], widths within 0.5 %), whose off-diagonal blocks
+are interpolated in the width mismatch. Lift, moment about the elastic axis and hinge moment
+are sums over the panels. The lattice error is a power
 series in the panel width h (leading term O(h), from the hinge and the edges); by default three
 lattices N, 2N, 4N are combined by Richardson extrapolation, leaving O(h³).
 
@@ -46,6 +49,18 @@ MIN_FLAP_PANELS = 4
 HINGE_TOLERANCE = 1e-9
 #: Lattices with more panels than this are solved by Levinson recursion instead of LU.
 LEVINSON_MIN_PANELS = 64
+#: Largest relative mismatch |h_flap/h_main − 1| of the panel widths of a two-block lattice
+#: that the planner accepts without searching further (docs/theory.md: at 0.08–0.5 % the
+#: extrapolated error and its order are those of a uniform lattice; at 3 % the order drops).
+WIDTH_MISMATCH = 0.005
+#: A uniform lattice with the hinge on an edge is preferred to a two-block one unless it needs
+#: more than this many times the two-block panel count (the two-block lattice evaluates about
+#: four times the kernel values of a uniform one with as many panels: docs/theory.md).
+UNIFORM_SLACK = 2.0
+#: Largest spread of the width-mismatch shifts along one diagonal, relative to the
+#: separation, for which the kernel is interpolated in the shift (three exact values
+#: per diagonal, error ~ spread³); beyond it every value is evaluated (docs/theory.md).
+SHIFT_SPAN = 0.05
 
 
 class DoubletLatticeSettings(Settings):
@@ -117,7 +132,9 @@ class Lattice:
     panels : tuple of int
         Panel count of each lattice, coarsest first (panels·2^j).
     hinge_panel : tuple of int or None
-        Index of the first flap panel on each lattice; ``None`` without a flap.
+        Index of the first flap panel on each lattice (n₁, the panels ahead of the hinge);
+        ``None`` without a flap. The lattice is uniform when the hinge is the edge
+        −1 + 2 n₁/N, otherwise two uniform blocks of n₁ and N − n₁ panels meeting at the hinge.
     """
 
     panels: tuple[int, ...]
@@ -166,12 +183,43 @@ def _hinge_fraction(hinge: float, max_denominator: int) -> Fraction | None:
     return frac
 
 
-def _nearest_hinges(hinge: float, panels: int) -> str:
-    """The usable panel edges (≥ MIN_FLAP_PANELS behind) nearest ``hinge`` with ``panels``."""
-    last = panels - MIN_FLAP_PANELS
-    below = min(max(math.floor(0.5 * (1.0 + hinge) * panels), 1), last)
-    edges = sorted({-1.0 + 2.0 * m / panels for m in (below, min(below + 1, last))})
-    return " or ".join(f"c = {c:.6g}" for c in edges) + f" with {panels} panels"
+def two_block_split(hinge: float, needed: int) -> tuple[int, int]:
+    """Panels (n₁, n₂) ahead of and behind the hinge, n₁ + n₂ ≥ ``needed``, widths matched.
+
+    The widths h₁ = (1 + c)/n₁ and h₂ = (1 − c)/n₂ are made as equal as the counts allow: the
+    smallest total from the start up whose best split has |h₂/h₁ − 1| ≤ ``WIDTH_MISMATCH``,
+    else the best split up to twice the start. The start is ``needed`` or, if more, the fewest
+    panels giving each block ``MIN_FLAP_PANELS`` panels of equal width.
+    """
+    start = max(
+        needed,
+        math.ceil(2.0 * MIN_FLAP_PANELS / (1.0 - hinge) - 1e-9),
+        math.ceil(2.0 * MIN_FLAP_PANELS / (1.0 + hinge) - 1e-9),
+    )
+    best: tuple[float, int, int] | None = None
+    for total in range(start, 2 * start + 1):
+        ideal = total * (1.0 - hinge) / 2.0
+        for n2 in {math.floor(ideal), math.ceil(ideal)}:
+            n2 = max(n2, MIN_FLAP_PANELS)
+            n1 = total - n2
+            if n1 < MIN_FLAP_PANELS:
+                continue
+            mismatch = abs((1.0 - hinge) * n1 / ((1.0 + hinge) * n2) - 1.0)
+            if best is None or mismatch < best[0]:
+                best = (mismatch, n1, n2)
+        if best is not None and best[0] <= WIDTH_MISMATCH:
+            break
+    assert best is not None
+    return best[1], best[2]
+
+
+def _needed_panels(k: float, mach: float, settings: DoubletLatticeSettings) -> int:
+    acoustic = k * mach / (1.0 - mach * mach)  # wavenumber kM/β² of H₀⁽²⁾(kM|x|/β²)
+    return max(
+        settings.panels,
+        math.ceil(2.0 * k / settings.max_phase_per_panel - 1e-9),
+        math.ceil(2.0 * acoustic / settings.max_acoustic_phase_per_panel - 1e-9),
+    )
 
 
 def plan_lattices(
@@ -181,6 +229,12 @@ def plan_lattices(
     settings: DoubletLatticeSettings,
 ) -> list[Lattice]:
     """The lattices used at each reduced frequency.
+
+    The coarsest lattice has at least ``settings.panels`` panels, and more where the wake or
+    acoustic phase per panel would exceed its limit. With a flap, the hinge lies on a panel
+    edge: of a uniform lattice where the hinge falls on an edge of one with at most
+    ``UNIFORM_SLACK`` times the panels of the two-block lattice (:func:`two_block_split`),
+    otherwise of that two-block lattice. Finer lattices double every block.
 
     Parameters
     ----------
@@ -197,45 +251,27 @@ def plan_lattices(
     Raises
     ------
     ValueError
-        If the hinge cannot lie on a panel edge, or a lattice would exceed ``max_panels``.
+        If a lattice would exceed ``max_panels``.
     """
     levels = settings.richardson_levels
     scale = 2 ** (levels - 1)
     coarse_max = settings.max_panels // scale
-    if hinge is None:
-        step, flap_share = 1, None
-    else:
-        frac = _hinge_fraction(hinge, coarse_max)
-        if frac is None:
-            raise ValueError(
-                f"flap hinge c = {hinge:g} does not lie on a panel edge of any uniform lattice "
-                f"with at most {coarse_max} coarse panels (max_panels = {settings.max_panels}, "
-                f"{levels} Richardson levels); hinges on an edge: "
-                f"{_nearest_hinges(hinge, settings.panels)}"
-            )
-        step, flap_share = frac.denominator, frac
-        fewest = step * math.ceil(MIN_FLAP_PANELS / (step - frac.numerator))
-        if fewest > coarse_max:
-            raise ValueError(
-                f"flap hinge c = {hinge:g} needs {fewest} panels for {MIN_FLAP_PANELS} flap "
-                f"panels with the hinge on an edge, more than the {coarse_max} coarse panels "
-                f"max_panels = {settings.max_panels} allows with {levels} Richardson levels; "
-                f"raise max_panels or use a hinge on an edge: "
-                f"{_nearest_hinges(hinge, settings.panels)}"
-            )
+    frac = None if hinge is None else _hinge_fraction(hinge, coarse_max)
     out = []
+    plans: dict[int, tuple[int, int | None]] = {}
     for k in reduced_frequencies:
-        acoustic = float(k) * mach / (1.0 - mach * mach)  # wavenumber kM/β² of H₀⁽²⁾(kM|x|/β²)
-        needed = max(
-            settings.panels,
-            math.ceil(2.0 * float(k) / settings.max_phase_per_panel - 1e-9),
-            math.ceil(2.0 * acoustic / settings.max_acoustic_phase_per_panel - 1e-9),
-        )
-        n = step * math.ceil(needed / step)
-        if flap_share is not None:
-            flap_per_step = step - flap_share.numerator
-            n = max(n, step * math.ceil(MIN_FLAP_PANELS / flap_per_step))
+        needed = _needed_panels(float(k), mach, settings)
+        if needed not in plans:
+            plans[needed] = _plan_coarsest(needed, hinge, frac)
+        n, first_flap = plans[needed]
         if n * scale > settings.max_panels:
+            if first_flap is not None and needed <= coarse_max:
+                raise ValueError(
+                    f"flap hinge c = {hinge:g} needs {n * scale} panels on the finest lattice "
+                    f"for {MIN_FLAP_PANELS} flap panels with the hinge on an edge, more than "
+                    f"max_panels = {settings.max_panels} allows with {levels} Richardson "
+                    f"levels; raise max_panels or move the hinge forward"
+                )
             raise ValueError(
                 f"reduced frequency k = {float(k):g} at M = {mach:g} needs {n * scale} panels on "
                 f"the finest lattice (> max_panels = {settings.max_panels}); raise max_panels, "
@@ -243,12 +279,26 @@ def plan_lattices(
             )
         counts = tuple(n * 2**j for j in range(levels))
         hinge_panel = (
-            None
-            if flap_share is None
-            else tuple(c * flap_share.numerator // flap_share.denominator for c in counts)
+            None if first_flap is None else tuple(first_flap * 2**j for j in range(levels))
         )
         out.append(Lattice(counts, hinge_panel))
     return out
+
+
+def _plan_coarsest(
+    needed: int, hinge: float | None, frac: Fraction | None
+) -> tuple[int, int | None]:
+    """(N, n₁) of the coarsest lattice with at least ``needed`` panels (n₁ ``None``: no flap)."""
+    if hinge is None:
+        return needed, None
+    n1, n2 = two_block_split(hinge, needed)
+    if frac is not None:
+        step = frac.denominator
+        n = step * math.ceil(needed / step)
+        n = max(n, step * math.ceil(MIN_FLAP_PANELS / (step - frac.numerator)))
+        if n <= UNIFORM_SLACK * (n1 + n2):
+            return n, n * frac.numerator // step
+    return n1 + n2, n1
 
 
 def _solve_toeplitz(diagonals: ComplexArray, n_pan: int, rhs: ComplexArray) -> ComplexArray:
@@ -292,7 +342,7 @@ def lattice_loads(
     panels: int,
     hinge_panel: int | None,
 ) -> ComplexArray:
-    """Loads of one uniform lattice (no extrapolation).
+    """Loads of one lattice (no extrapolation).
 
     Parameters
     ----------
@@ -305,7 +355,9 @@ def lattice_loads(
     panels : int
         N.
     hinge_panel : int or None
-        Index of the first flap panel (the hinge is its leading edge).
+        n₁, the index of the first flap panel (the hinge is its leading edge). If the hinge is
+        the uniform lattice's edge −1 + 2n₁/N the lattice is uniform; otherwise it is two
+        uniform blocks, n₁ panels on [−1, c] and N − n₁ on [c, 1].
 
     Returns
     -------
@@ -314,13 +366,25 @@ def lattice_loads(
     """
     k = np.asarray(reduced_frequencies, dtype=float)
     n_pan = panels
-    h = 2.0 / n_pan
-    j = np.arange(n_pan)
-    doublet = -1.0 + (j + 0.25) * h
-    colloc = -1.0 + (j + 0.75) * h
-    separations = ((np.arange(-(n_pan - 1), n_pan) + 0.5) * h).astype(np.float64)
     beta = math.sqrt(1.0 - mach * mach)
-    kern = kernel(k, separations, mach)  # (nk, 2N − 1)
+    j = np.arange(n_pan)
+    uniform = hinge is None or hinge_panel is None
+    uniform = uniform or abs(-1.0 + 2.0 * hinge_panel / n_pan - hinge) <= HINGE_TOLERANCE  # type: ignore[operator]
+    if uniform:
+        h = 2.0 / n_pan
+        doublet = -1.0 + (j + 0.25) * h
+        colloc = -1.0 + (j + 0.75) * h
+        separations = ((np.arange(-(n_pan - 1), n_pan) + 0.5) * h).astype(np.float64)
+        kern = kernel(k, separations, mach)  # (nk, 2N − 1)
+    else:
+        assert hinge is not None and hinge_panel is not None
+        n1, n2 = hinge_panel, n_pan - hinge_panel
+        h1, h2 = (1.0 + hinge) / n1, (1.0 - hinge) / n2
+        width = np.where(j < n1, h1, h2)
+        edge = np.where(j < n1, -1.0 + j * h1, hinge + (j - n1) * h2)
+        doublet = edge + 0.25 * width
+        colloc = edge + 0.75 * width
+        influence = two_block_kernel(k, mach, hinge, n1, n2)
 
     a = elastic_axis
     ik = 1j * k[:, None]
@@ -331,8 +395,85 @@ def lattice_loads(
         columns.append(np.where(on_flap, -1.0 - ik * (colloc - hinge), 0.0))
         rows.append(np.where(on_flap, -(doublet - hinge), 0.0))
     downwash = np.stack(columns, axis=-1)  # (nk, N, n)
-    strengths = _solve_toeplitz(kern * (-1.0 / beta), n_pan, downwash)  # (nk, N, n)
+    if uniform:
+        strengths = _solve_toeplitz(kern * (-1.0 / beta), n_pan, downwash)  # (nk, N, n)
+    else:
+        strengths = np.linalg.solve(influence * (-1.0 / beta), downwash)
     return np.einsum("rj,kjc->krc", np.array(rows), strengths)
+
+
+def two_block_kernel(k: FloatArray, mach: float, hinge: float, n1: int, n2: int) -> ComplexArray:
+    """K(x_i − ξ_j) of the two-block lattice: n₁ panels of width h₁ on [−1, c], n₂ of h₂ after.
+
+    The diagonal blocks are Toeplitz (separations (m + ½)h₁ and (m + ½)h₂). In the off-diagonal
+    blocks the separation is a Toeplitz one shifted by a multiple of d = h₂ − h₁:
+
+        flap row i, main column j:   x_i − ξ_j = (n₁ + i − j + ½) h₁ + (i + ¾) d,
+        main row i, flap column j:   x_i − ξ_j = (i − j − n₁ + ½) h₁ − (j + ¼) d.
+
+    Per diagonal m the shifts span at most about 2|d|/h₁ times the separation itself, so K is
+    evaluated exactly at three shifts (the extremes and the middle) and interpolated
+    quadratically in between (error ~ (shift span / separation)³ ≲ 10⁻⁸ relative for widths
+    within 0.5 %): about 3(n₁ + n₂) kernel values per block instead of n₁n₂.
+
+    Returns
+    -------
+    ndarray, shape (nk, n₁ + n₂, n₁ + n₂), complex
+    """
+    h1, h2 = (1.0 + hinge) / n1, (1.0 - hinge) / n2
+    d = h2 - h1
+    n = n1 + n2
+    out = np.empty((k.size, n, n), dtype=complex)
+    for rows, cols, h in ((slice(0, n1), slice(0, n1), h1), (slice(n1, n), slice(n1, n), h2)):
+        m = rows.stop - rows.start
+        ii = np.arange(m)
+        sep = (np.arange(-(m - 1), m) + 0.5) * h
+        out[:, rows, cols] = kernel(k, sep, mach)[:, ii[:, None] - ii[None, :] + m - 1]
+    i2, j1 = np.arange(n2)[:, None], np.arange(n1)[None, :]
+    out[:, n1:, :n1] = _shifted_toeplitz(k, mach, h1, n1 + i2 - j1, (i2 + 0.75) * d + 0 * j1)
+    i1, j2 = np.arange(n1)[:, None], np.arange(n2)[None, :]
+    out[:, :n1, n1:] = _shifted_toeplitz(k, mach, h1, i1 - j2 - n1, -(j2 + 0.25) * d + 0 * i1)
+    return out
+
+
+def _shifted_toeplitz(
+    k: FloatArray, mach: float, h: float, diagonal: NDArray[np.intp], shift: FloatArray
+) -> ComplexArray:
+    """K((m + ½)h + s) for every entry (m = ``diagonal``, s = ``shift``), shifts interpolated.
+
+    Parameters
+    ----------
+    diagonal : ndarray of int, shape (r, c)
+    shift : ndarray, shape (r, c)
+
+    Returns
+    -------
+    ndarray, shape (nk, r, c), complex
+    """
+    low, high = int(diagonal.min()), int(diagonal.max())
+    index = (diagonal - low).ravel()
+    flat = shift.ravel()
+    lo = np.full(high - low + 1, np.inf)
+    hi = np.full(high - low + 1, -np.inf)
+    np.minimum.at(lo, index, flat)
+    np.maximum.at(hi, index, flat)
+    present = np.isfinite(lo)
+    lo, hi = np.where(present, lo, 0.0), np.where(present, hi, 0.0)
+    base = (np.arange(low, high + 1) + 0.5) * h
+    if np.max((hi - lo)[present] / np.abs(base + lo)[present]) > SHIFT_SPAN:
+        # Widths too unequal for the interpolation (not planned by default): every value.
+        separation = (diagonal + 0.5) * h + shift
+        unique, inverse = np.unique(separation, return_inverse=True)
+        return kernel(k, unique, mach)[:, inverse.reshape(separation.shape)]
+    nodes = base[:, None] + lo[:, None] + (hi - lo)[:, None] * np.array([0.0, 0.5, 1.0])
+    unique, inverse = np.unique(nodes, return_inverse=True)
+    values = kernel(k, unique, mach)[:, inverse.reshape(nodes.shape)]  # (nk, diagonals, 3)
+    span = (hi - lo)[index]
+    t = np.divide(flat - lo[index], span, out=np.zeros_like(flat), where=span > 0.0)
+    weights = np.stack([2.0 * (t - 0.5) * (t - 1.0), -4.0 * t * (t - 1.0), 2.0 * t * (t - 0.5)])
+    gathered = values[:, index, :]  # (nk, r·c, 3)
+    out = np.einsum("kpq,qp->kp", gathered, weights)
+    return out.reshape(k.size, *diagonal.shape)
 
 
 def richardson(tables: list[ComplexArray]) -> ComplexArray:
@@ -491,7 +632,7 @@ class DoubletLatticeAerodynamics(AerodynamicsProvider):
                         message=str(exc),
                         section="section.flap",
                         key="hinge",
-                        hint="move the hinge to a panel edge or set [aerodynamics] panels",
+                        hint="raise [aerodynamics] max_panels or move the hinge forward",
                     )
                 )
         return problems

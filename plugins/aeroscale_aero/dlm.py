@@ -398,7 +398,7 @@ def lattice_loads(
     if uniform:
         strengths = _solve_toeplitz(kern * (-1.0 / beta), n_pan, downwash)  # (nk, N, n)
     else:
-        strengths = np.linalg.solve(influence * (-1.0 / beta), downwash)
+        strengths = np.asarray(np.linalg.solve(influence * (-1.0 / beta), downwash), complex)
     return np.einsum("rj,kjc->krc", np.array(rows), strengths)
 
 
@@ -427,12 +427,16 @@ def two_block_kernel(k: FloatArray, mach: float, hinge: float, n1: int, n2: int)
     for rows, cols, h in ((slice(0, n1), slice(0, n1), h1), (slice(n1, n), slice(n1, n), h2)):
         m = rows.stop - rows.start
         ii = np.arange(m)
-        sep = (np.arange(-(m - 1), m) + 0.5) * h
+        sep = ((np.arange(-(m - 1), m) + 0.5) * h).astype(np.float64)
         out[:, rows, cols] = kernel(k, sep, mach)[:, ii[:, None] - ii[None, :] + m - 1]
     i2, j1 = np.arange(n2)[:, None], np.arange(n1)[None, :]
-    out[:, n1:, :n1] = _shifted_toeplitz(k, mach, h1, n1 + i2 - j1, (i2 + 0.75) * d + 0 * j1)
+    out[:, n1:, :n1] = _shifted_toeplitz(
+        k, mach, h1, n1 + i2 - j1, ((i2 + 0.75) * d + 0 * j1).astype(np.float64)
+    )
     i1, j2 = np.arange(n1)[:, None], np.arange(n2)[None, :]
-    out[:, :n1, n1:] = _shifted_toeplitz(k, mach, h1, i1 - j2 - n1, -(j2 + 0.25) * d + 0 * i1)
+    out[:, :n1, n1:] = _shifted_toeplitz(
+        k, mach, h1, i1 - j2 - n1, (-(j2 + 0.25) * d + 0 * i1).astype(np.float64)
+    )
     return out
 
 
@@ -473,7 +477,7 @@ def _shifted_toeplitz(
     weights = np.stack([2.0 * (t - 0.5) * (t - 1.0), -4.0 * t * (t - 1.0), 2.0 * t * (t - 0.5)])
     gathered = values[:, index, :]  # (nk, r·c, 3)
     out = np.einsum("kpq,qp->kp", gathered, weights)
-    return out.reshape(k.size, *diagonal.shape)
+    return np.asarray(out, dtype=np.complex128).reshape(k.size, *diagonal.shape)
 
 
 def richardson(tables: list[ComplexArray]) -> ComplexArray:

@@ -434,10 +434,12 @@ def _dense_kernel(k, mach, hinge, n1, n2):
 
 
 @pytest.mark.parametrize("mach", [0.0, 0.5, 0.9])
-def test_two_block_kernel_interpolation_matches_direct_evaluation(mach):
-    # Off-diagonal blocks are interpolated quadratically in the width mismatch (three exact
-    # values per diagonal). Measured ≤ 8e-10 of the largest entry for c = 0.59 on its coarsest
-    # and finest lattices (mismatch 0.28 %); 1e-8 leaves room and is 10⁴ below the lattice error.
+def test_two_block_kernel_expansion_matches_direct_evaluation(mach):
+    # Off-diagonal blocks are expanded to second order in the width-mismatch shift (one exact
+    # value per diagonal). Measured ≤ 6e-10 of the largest entry for c = 0.59 on its coarsest
+    # and finest lattices (mismatch 0.28 %) where the expansion is used (at k = 5, M = 0.9 the
+    # wake phase of the shifts is too large and every value is evaluated); 1e-8 leaves room and
+    # is 10³ below the lattice error.
     k = np.array([0.0, 0.3, 1.0, 5.0])
     for n1, n2 in ((35, 9), (140, 36)):
         exact = _dense_kernel(k, mach, 0.59, n1, n2)
@@ -449,6 +451,23 @@ def test_two_block_kernel_interpolation_matches_direct_evaluation(mach):
     exact = _dense_kernel(k, mach, -0.5, 11, 30)
     got = dlm.two_block_kernel(k, mach, -0.5, 11, 30)
     assert np.abs(got - exact).max() <= 5e-9 * np.abs(exact).max()
+
+
+@pytest.mark.parametrize("mach", [0.0, 0.5, 0.9])
+def test_kernel_slopes_match_finite_differences(mach):
+    # K′ = G_yy − ikK and K″ = G_yy′ − ikK′ with G's derivatives in closed form, against central
+    # differences with step e: their error is (e/x₀)² ≈ 1e-6 for the nearest x₀ = 0.01 (K′) and
+    # about 14 times that for K″ (measured 1.0e-6 and 1.4e-5 to 3.5e-5).
+    k = np.array([0.0, 0.3, 1.0, 5.0])
+    x = np.array([-1.3, -0.2, -0.01, 0.013, 0.3, 1.7])
+    e = 1e-5
+    values = _possio.kernel(k, x, mach)
+    slope, curvature = _possio.kernel_slopes(k, x, mach, values)
+    up, down = _possio.kernel(k, x + e, mach), _possio.kernel(k, x - e, mach)
+    first = (up - down) / (2 * e)
+    second = (up - 2 * values + down) / e**2
+    assert np.max(np.abs(slope - first) / np.abs(first)) < 3e-6
+    assert np.max(np.abs(curvature - second) / np.abs(second)) < 1e-4
 
 
 @pytest.mark.parametrize("mach", [0.0, 0.7])

@@ -228,3 +228,68 @@ def kernel(k: FloatArray, x0: FloatArray, mach: float) -> ComplexArray:
         else:
             out[~steady] = compressible_kernel(ko, x0, mach)
     return out
+
+
+def kernel_slopes(
+    k: FloatArray, x0: FloatArray, mach: float, values: ComplexArray
+) -> tuple[ComplexArray, ComplexArray]:
+    """K′(x₀) and K″(x₀) from K (``values``) without another wake integral.
+
+    Differentiating K(x₀) = ∫_{−∞}^{x₀} e^{−ik(x₀−s)} G_yy(s, 0) ds gives K′ = G_yy − ikK and
+    K″ = G_yy′ − ikK′, where on the axis the field equation gives
+
+        G_yy = −β² G″ + 2ikM² G′ − k²M² G,
+
+    and G(s) = −(i/4) e^{iμs} H₀⁽²⁾(κ|s|) is differentiated in closed form (derivation in
+    docs/theory.md, "The two-block lattice"). For M below ``INCOMPRESSIBLE_MACH``
+    G_yy = −1/(2πs²); at k = 0, G_yy = −β²/(2πs²).
+
+    Parameters
+    ----------
+    k : ndarray, shape (nk,)
+    x0 : ndarray, shape (nx,), nonzero
+    mach : float
+    values : ndarray, shape (nk, nx)
+        K(x₀) from :func:`kernel`.
+
+    Returns
+    -------
+    (K′, K″) : ndarrays, shape (nk, nx), complex
+    """
+    kk = np.asarray(k, dtype=float)[:, None]
+    x = np.asarray(x0, dtype=float)[None, :]
+    beta2 = 1.0 - mach * mach
+    steady = kk[:, 0] == 0.0
+    gyy = np.empty(values.shape, dtype=complex)
+    dgyy = np.empty(values.shape, dtype=complex)
+    scale = 1.0 if mach < INCOMPRESSIBLE_MACH else beta2
+    gyy[steady] = np.broadcast_to(-scale / (2.0 * np.pi * x * x), gyy[steady].shape)
+    dgyy[steady] = np.broadcast_to(scale / (np.pi * x**3), dgyy[steady].shape)
+    moving = ~steady
+    if np.any(moving):
+        if mach < INCOMPRESSIBLE_MACH:
+            gyy[moving] = np.broadcast_to(-1.0 / (2.0 * np.pi * x * x), gyy[moving].shape)
+            dgyy[moving] = np.broadcast_to(1.0 / (np.pi * x**3), dgyy[moving].shape)
+        else:
+            km = kk[moving]
+            mu = km * mach * mach / beta2
+            kappa = km * mach / beta2
+            sign = np.sign(x)
+            z = kappa * np.abs(x)
+            h0 = special.j0(z) - 1j * special.y0(z)
+            h1 = special.j1(z) - 1j * special.y1(z)
+            f0 = h0  # f(s) = H₀⁽²⁾(κ|s|) and its s-derivatives
+            f1 = -kappa * sign * h1
+            f2 = -kappa * kappa * (h0 - h1 / z)
+            f3 = kappa**3 * sign * (h1 + h0 / z - 2.0 * h1 / (z * z))
+            c = -0.25j * np.exp(1j * mu * x)  # G = c f, c′ = iμ c
+            g0 = c * f0
+            g1 = c * (f1 + 1j * mu * f0)
+            g2 = c * (f2 + 2j * mu * f1 - mu * mu * f0)
+            g3 = c * (f3 + 3j * mu * f2 - 3.0 * mu * mu * f1 - 1j * mu**3 * f0)
+            m2 = mach * mach
+            gyy[moving] = -beta2 * g2 + 2j * km * m2 * g1 - km * km * m2 * g0
+            dgyy[moving] = -beta2 * g3 + 2j * km * m2 * g2 - km * km * m2 * g1
+    slope = gyy - 1j * kk * values
+    curvature = dgyy - 1j * kk * slope
+    return slope, curvature

@@ -35,7 +35,7 @@ from aeroscale import hookimpl
 from aeroscale.errors import Problem
 from aeroscale.providers import AerodynamicsProvider, CaseContext
 from aeroscale.settings import Settings, setting
-from aeroscale_aero._possio import kernel
+from aeroscale_aero._possio import kernel, kernel_slopes
 
 if TYPE_CHECKING:
     from aeroscale.model.section import AeroGeometry
@@ -57,10 +57,11 @@ WIDTH_MISMATCH = 0.005
 #: more than this many times the two-block panel count (the two-block lattice evaluates about
 #: four times the kernel values of a uniform one with as many panels: docs/theory.md).
 UNIFORM_SLACK = 2.0
-#: Largest spread of the width-mismatch shifts along one diagonal, relative to the
-#: separation, for which the kernel is interpolated in the shift (three exact values
-#: per diagonal, error ~ spread³); beyond it every value is evaluated (docs/theory.md).
-SHIFT_SPAN = 0.05
+#: Largest half-spread δ of the width-mismatch shifts along one diagonal, relative to the
+#: separation x̄ and to the wake wavelength β²/k, for which the kernel is expanded in the shift
+#: (one exact value per diagonal, relative error ≤ ratio³/6 ≈ 2·10⁻⁸); beyond it every value
+#: is evaluated. Planned lattices (widths within 0.5 %) at k ≤ 2 stay near 0.0025.
+SHIFT_SPAN = 0.005
 
 
 class DoubletLatticeSettings(Settings):
@@ -398,8 +399,28 @@ def lattice_loads(
     if uniform:
         strengths = _solve_toeplitz(kern * (-1.0 / beta), n_pan, downwash)  # (nk, N, n)
     else:
-        strengths = np.asarray(np.linalg.solve(influence * (-1.0 / beta), downwash), complex)
+        with _single_threaded_blas():
+            strengths = np.asarray(np.linalg.solve(influence * (-1.0 / beta), downwash), complex)
     return np.einsum("rj,kjc->krc", np.array(rows), strengths)
+
+
+@lru_cache(maxsize=1)
+def _blas_controller() -> Any:
+    from threadpoolctl import ThreadpoolController  # 12 ms import + 22 ms to find the libraries
+
+    return ThreadpoolController()
+
+
+def _single_threaded_blas() -> Any:
+    """Context in which BLAS/LAPACK run on one thread.
+
+    The two-block lattice is solved as a batch of independent dense systems (44–400 unknowns),
+    one LAPACK call each. OpenBLAS splits each call over every core, which on a shared machine
+    made a 176-panel batch 3–60 ms per system against 1.5–3 ms on one thread (measured with
+    two cores loaded by other work; docs/performance.md): the batch gains nothing from threads
+    inside a small factorisation.
+    """
+    return _blas_controller().limit(limits=1, user_api="blas")
 
 
 def two_block_kernel(k: FloatArray, mach: float, hinge: float, n1: int, n2: int) -> ComplexArray:
@@ -411,10 +432,9 @@ def two_block_kernel(k: FloatArray, mach: float, hinge: float, n1: int, n2: int)
         flap row i, main column j:   x_i − ξ_j = (n₁ + i − j + ½) h₁ + (i + ¾) d,
         main row i, flap column j:   x_i − ξ_j = (i − j − n₁ + ½) h₁ − (j + ¼) d.
 
-    Per diagonal m the shifts span at most about 2|d|/h₁ times the separation itself, so K is
-    evaluated exactly at three shifts (the extremes and the middle) and interpolated
-    quadratically in between (error ~ (shift span / separation)³ ≲ 10⁻⁸ relative for widths
-    within 0.5 %): about 3(n₁ + n₂) kernel values per block instead of n₁n₂.
+    Along diagonal m the shifts spread over less than |d|/h₁ = |h₂/h₁ − 1| times the
+    separation itself, so K is evaluated once per diagonal and expanded to second order in the
+    shift (:func:`_shifted_toeplitz`): n₁ + n₂ kernel values per block instead of n₁n₂.
 
     Returns
     -------
@@ -443,7 +463,13 @@ def two_block_kernel(k: FloatArray, mach: float, hinge: float, n1: int, n2: int)
 def _shifted_toeplitz(
     k: FloatArray, mach: float, h: float, diagonal: NDArray[np.intp], shift: FloatArray
 ) -> ComplexArray:
-    """K((m + ½)h + s) for every entry (m = ``diagonal``, s = ``shift``), shifts interpolated.
+    """K((m + ½)h + s) for every entry (m = ``diagonal``, s = ``shift``).
+
+    Per diagonal, K is evaluated once, at the middle s̄ of the shifts it needs, and expanded to
+    second order: K(x̄ + δ) ≈ K + K′δ + K″δ²/2 with K′, K″ from :func:`kernel_slopes` (no
+    further wake integral). The error is K‴δ³/6: relative (δ/x̄)³/6 from the 1/x₀ singularity
+    and (kδ/β²)³/6 from the wake's oscillation. Where either ratio exceeds ``SHIFT_SPAN`` for
+    some diagonal, every value is evaluated instead.
 
     Parameters
     ----------
@@ -464,19 +490,19 @@ def _shifted_toeplitz(
     present = np.isfinite(lo)
     lo, hi = np.where(present, lo, 0.0), np.where(present, hi, 0.0)
     base = (np.arange(low, high + 1) + 0.5) * h
-    if np.max((hi - lo)[present] / np.abs(base + lo)[present]) > SHIFT_SPAN:
+    half = 0.5 * (hi - lo)[present]
+    wavenumber = float(np.max(k, initial=0.0)) / (1.0 - mach * mach)  # of e^{iu}, u = kx/β²
+    spread = np.maximum(half / np.abs(base + 0.5 * (lo + hi))[present], half * wavenumber)
+    if np.max(spread) > SHIFT_SPAN:
         # Widths too unequal for the interpolation (not planned by default): every value.
         separation = (diagonal + 0.5) * h + shift
         unique, inverse = np.unique(separation, return_inverse=True)
         return kernel(k, unique, mach)[:, inverse.reshape(separation.shape)]
-    nodes = base[:, None] + lo[:, None] + (hi - lo)[:, None] * np.array([0.0, 0.5, 1.0])
-    unique, inverse = np.unique(nodes, return_inverse=True)
-    values = kernel(k, unique, mach)[:, inverse.reshape(nodes.shape)]  # (nk, diagonals, 3)
-    span = (hi - lo)[index]
-    t = np.divide(flat - lo[index], span, out=np.zeros_like(flat), where=span > 0.0)
-    weights = np.stack([2.0 * (t - 0.5) * (t - 1.0), -4.0 * t * (t - 1.0), 2.0 * t * (t - 0.5)])
-    gathered = values[:, index, :]  # (nk, r·c, 3)
-    out = np.einsum("kpq,qp->kp", gathered, weights)
+    centre = base + 0.5 * (lo + hi)
+    values = kernel(k, centre, mach)  # (nk, diagonals); centres ascend with the diagonal
+    slope, curvature = kernel_slopes(k, centre, mach, values)
+    offset = flat - 0.5 * (lo + hi)[index]
+    out = values[:, index] + offset * (slope[:, index] + 0.5 * offset * curvature[:, index])
     return np.asarray(out, dtype=np.complex128).reshape(k.size, *diagonal.shape)
 
 

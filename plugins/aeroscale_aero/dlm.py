@@ -28,6 +28,7 @@ from functools import lru_cache
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 from numpy.typing import NDArray
 from scipy.linalg import solve_toeplitz
 
@@ -446,9 +447,10 @@ def two_block_kernel(k: FloatArray, mach: float, hinge: float, n1: int, n2: int)
     out = np.empty((k.size, n, n), dtype=complex)
     for rows, cols, h in ((slice(0, n1), slice(0, n1), h1), (slice(n1, n), slice(n1, n), h2)):
         m = rows.stop - rows.start
-        ii = np.arange(m)
         sep = ((np.arange(-(m - 1), m) + 0.5) * h).astype(np.float64)
-        out[:, rows, cols] = kernel(k, sep, mach)[:, ii[:, None] - ii[None, :] + m - 1]
+        # T[i, j] = v[i − j + m − 1] = w[m − 1 − i + j] with w = v reversed: a strided view.
+        reverse = kernel(k, sep, mach)[:, ::-1]
+        out[:, rows, cols] = sliding_window_view(reverse, m, axis=-1)[:, ::-1, :]
     i2, j1 = np.arange(n2)[:, None], np.arange(n1)[None, :]
     out[:, n1:, :n1] = _shifted_toeplitz(
         k, mach, h1, n1 + i2 - j1, ((i2 + 0.75) * d + 0 * j1).astype(np.float64)

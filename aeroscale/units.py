@@ -51,6 +51,36 @@ _EXAMPLES = {
 
 _STARTS_WITH_NUMBER = re.compile(r"^\s*[-+]?(\d|\.\d|inf|nan)", re.IGNORECASE)
 
+#: Plain units read without pint (importing it and building its registry is most of loading a
+#: case: 0.2–0.6 s): written unit → (documented unit, factor). Factors are those pint uses
+#: bit for bit (tests/test_units.py checks each against pint); anything else goes to pint.
+#: lbf·in/in in N·m/m as pint evaluates it (0.45359237 kg × 9.80665 m/s² = 4.4482216152605,
+#: one ulp less); fixed here so that both paths give the same bits.
+_POUND_FORCE_INCH_PER_INCH = 4.4482216152605005
+_PLAIN_UNITS: dict[str, tuple[str, float]] = {
+    "m": ("m", 1.0),
+    "cm": ("m", 0.01),
+    "mm": ("m", 0.001),
+    "in": ("m", 0.0254),
+    "ft": ("m", 12 * 0.0254),  # pint: 12 in (0.30479999999999996)
+    "rad": ("rad", 1.0),
+    "deg": ("rad", math.pi / 180.0),
+    "rad/s": ("rad/s", 1.0),
+    "deg/s": ("rad/s", math.pi / 180.0),
+    "s": ("s", 1.0),
+    "ms": ("s", 0.001),
+    "N": ("N", 1.0),
+    "lbf*in/in": ("N*m/m", _POUND_FORCE_INCH_PER_INCH),
+    "kg/m": ("kg/m", 1.0),
+    "kg/m**3": ("kg/m**3", 1.0),
+    "m/s": ("m/s", 1.0),
+    "Pa": ("Pa", 1.0),
+    "V": ("V", 1.0),
+}
+_PLAIN_QUANTITY = re.compile(
+    r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z][A-Za-z*/]*(?:\*\*\d+)?)\s*$"
+)
+
 
 class QuantityError(ValueError):
     """A value could not be read as a quantity in the expected unit."""
@@ -109,6 +139,11 @@ def to_unit(value: object, unit: str) -> float:
             return _finite(float(value), value, unit)
         except OverflowError:  # a TOML integer beyond any float
             return _finite(math.inf, value, unit)
+    plain = _PLAIN_QUANTITY.match(value)
+    if plain is not None:
+        target, factor = _PLAIN_UNITS.get(plain.group(2), ("", 0.0))
+        if target == unit:
+            return _finite(float(plain.group(1)) * factor, value, unit)
     import pint
 
     ureg = registry()

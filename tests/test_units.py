@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import pytest
 
+from aeroscale import units
 from aeroscale.units import QuantityError, describe, example, to_unit
 
 
@@ -117,3 +120,31 @@ def test_words_and_examples_for_units():
     assert describe("furlong/fortnight") == "a quantity in furlong/fortnight"
     assert example("N*m/m") == '"729.3 lbf*in/in"'
     assert example("furlong") == '"1 furlong"'
+
+
+@pytest.mark.parametrize("written", sorted(units._PLAIN_UNITS))
+def test_plain_units_read_without_pint_give_pints_bits(written):
+    # The fast path (no pint import, no registry) must give exactly what pint gives: the same
+    # float, so a case's results do not depend on which path read it.
+    unit, _ = units._PLAIN_UNITS[written]
+    ureg = units.registry()
+    for number in ("35", "1.5", "729.3", "-0.9", "77.8627", "1e-3", "110", "2.5E2", ".5"):
+        text = f"{number} {written}"
+        expected = float(ureg.Quantity(text).to(unit).magnitude)
+        assert units.to_unit(text, unit) == expected, text
+        assert units.to_unit(f"  {number}{written} ", unit) == expected
+
+
+def test_the_shipped_quantities_load_without_importing_pint():
+    code = (
+        "import sys; from aeroscale.units import to_unit; "
+        "[to_unit(v, u) for v, u in (('35 in', 'm'), ('110 rad/s', 'rad/s'), ('4 deg', 'rad'), "
+        "('90 deg/s', 'rad/s'), ('729.3 lbf*in/in', 'N*m/m'), ('77.8627 kg/m', 'kg/m'))]; "
+        "print('pint' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+    # A unit of the wrong dimension still gets pint's message.
+    with pytest.raises(units.QuantityError, match="expected an angle") as info:
+        units.to_unit("35 in", "rad")
+    assert info.value.hint == "'inch' cannot be converted to rad"

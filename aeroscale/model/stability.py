@@ -367,16 +367,21 @@ class LoadsInterpolant:
         h = np.diff(grid)
         # Second derivatives s_i: continuity of the slope at the interior knots; continuity
         # of the third derivative at the second and the second-to-last knots (not-a-knot).
-        matrix = np.zeros((m, m))
+        # The matrix is pentadiagonal (the not-a-knot rows reach two off the diagonal), stored
+        # as LAPACK bands: banded[2 + r − c, c] = A[r, c]. A banded solve is O(m); the dense
+        # one it replaces was O(m³) and, as a multithreaded LAPACK call, 10–50 ms on a loaded
+        # machine (docs/performance.md).
+        banded = np.zeros((5, m))
         rhs = np.zeros_like(y)
         i = np.arange(1, m - 1)
-        matrix[i, i - 1] = h[:-1]
-        matrix[i, i] = 2.0 * (h[:-1] + h[1:])
-        matrix[i, i + 1] = h[1:]
+        banded[3, i - 1] = h[:-1]  # A[i, i − 1]
+        banded[2, i] = 2.0 * (h[:-1] + h[1:])  # A[i, i]
+        banded[1, i + 1] = h[1:]  # A[i, i + 1]
         rhs[1:-1] = 6.0 * ((y[2:] - y[1:-1]) / h[1:, None] - (y[1:-1] - y[:-2]) / h[:-1, None])
-        matrix[0, :3] = [h[1], -(h[0] + h[1]), h[0]]
-        matrix[-1, -3:] = [h[-1], -(h[-2] + h[-1]), h[-2]]
-        self._second = np.linalg.solve(matrix, rhs)
+        banded[2, 0], banded[1, 1], banded[0, 2] = h[1], -(h[0] + h[1]), h[0]  # A[0, :3]
+        banded[4, m - 3], banded[3, m - 2] = h[-1], -(h[-2] + h[-1])  # A[m − 1, m − 3 : m − 1]
+        banded[2, m - 1] = h[-2]  # A[m − 1, m − 1]
+        self._second = scipy.linalg.solve_banded((2, 2), banded, rhs, check_finite=False)
         self._h = h
         self._values = y
 

@@ -21,7 +21,10 @@ CASES = ROOT / "cases" / "presente2001"
 
 
 def variant(folder: Path, name: str, source: str, *replacements: tuple[str, str]) -> Path:
+    """``source`` with ``method = "pk"`` as ``folder/name.toml``; a case extending
+    ``full_scale.toml`` extends the p-k variant ``full_scale_pk.toml`` (write that first)."""
     text = (CASES / source).read_text().replace('method = "p"', 'method = "pk"')
+    text = text.replace('extends = "full_scale.toml"', 'extends = "full_scale_pk.toml"')
     for old, new in replacements:
         assert old in text, old
         text = text.replace(old, new)
@@ -59,6 +62,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         tmp = Path(folder)
         out = str(tmp / "out")
+        full = str(variant(tmp, "full_scale_pk", "full_scale.toml"))
         incompressible = str(variant(tmp, "incompressible_pk", "incompressible.toml"))
         report(
             "plain numpy/scipy p-k script (benchmarks/plain_pk.py), process start to JSON",
@@ -81,7 +85,6 @@ def main() -> None:
             median_seconds(lambda: run("run", incompressible, "--json", "-o", out)),
             1.0,
         )
-        full = str(variant(tmp, "full_scale_pk", "full_scale.toml"))
         report(
             "aeroscale run full_scale (dlm, matched, pk) --json --no-record",
             median_seconds(lambda: run("run", full, "--json", "--no-record", "-o", out), 3),

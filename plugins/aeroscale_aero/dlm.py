@@ -73,8 +73,10 @@ class DoubletLatticeSettings(Settings):
         ge=4,
         le=4096,
         description=(
-            "Chordwise panels of the coarsest lattice; raised to the nearest count that puts "
-            "the flap hinge on a panel edge with at least four flap panels."
+            "Chordwise panels of the coarsest lattice; raised so that the flap hinge lies on a "
+            "panel edge with at least four flap panels: of a uniform lattice where one has at "
+            "most twice the panels, otherwise of two uniform blocks meeting at the hinge "
+            "(widths within 0.5 %)."
         ),
     )
     richardson_levels: int = setting(

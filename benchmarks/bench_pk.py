@@ -10,6 +10,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -48,14 +49,16 @@ def in_process() -> None:
             found, _, _ = st.pk_sweep(problem, start, high)
             st.pk_crossings(problem, found)
 
-        report(
-            f"in-process p-k root locus + crossings, {name} ({system.aerodynamics.kind})",
-            median_seconds(locus, repeats=7),
-            0.030 if mach == 0.0 else 0.150,
-        )
+        target = 0.030 if mach == 0.0 else 0.150
+        label = f"in-process p-k root locus + crossings, {name} ({system.aerodynamics.kind})"
+        report(label, median_seconds(locus, repeats=7), target)
+        report("  the same, CPU time", median_seconds(locus, 7, clock=time.process_time), target)
 
 
 def main() -> None:
+    """Each row's median wall time. On a shared machine compare with ``main`` by
+    ``farm-bench --vs`` instead (docs/performance.md, "The p-k flutter search")."""
+
     def run(*args: str) -> None:
         subprocess.run([str(AEROSCALE), *args], check=True, capture_output=True, cwd=ROOT)
 

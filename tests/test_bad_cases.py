@@ -70,11 +70,10 @@ EXPECTED_FIRST_LINE = {
     ),
     "dlm_panels_too_few.toml": "35: [aerodynamics] panels: must be ≥ 4, got 2",
     "roger_kmax_negative.toml": "39: [approximation] max_reduced_frequency: must be > 0, got -1.3",
-    "dlm_hinge_off_lattice.toml": (
-        "24: [section.flap] hinge: flap hinge c = 0.731235 does not lie on a panel edge of any "
-        "uniform lattice with at most 640 coarse panels (max_panels = 2560, 3 Richardson "
-        "levels); hinges on an edge: c = 0.7 or c = 0.75 with 40 panels (move the hinge to a "
-        "panel edge or set [aerodynamics] panels)"
+    "dlm_flap_too_short.toml": (
+        "24: [section.flap] hinge: flap hinge c = 0.99 needs 3200 panels on the finest lattice "
+        "for 4 flap panels as wide as the others, more than max_panels = 2560 allows with 3 "
+        "Richardson levels (raise [aerodynamics] max_panels or move the hinge forward)"
     ),
     "dlm_mach_sonic.toml": (
         "31: [flow] mach: Mach number must satisfy 0 ≤ M < 1, got 1 (aeroscale's aerodynamics "

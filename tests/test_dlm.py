@@ -528,7 +528,7 @@ def test_two_block_lattice_converges_like_the_uniform_one():
 def test_tiny_flap_needing_too_many_panels_names_the_hinge():
     # c = 0.99: four flap panels of the main panels' width need N = 800 coarse panels, 3200 on
     # the finest of three levels > 2560.
-    with pytest.raises(ValueError, match=r"hinge c = 0.99 needs 3200 panels.*raise max_panels"):
+    with pytest.raises(ValueError, match=r"hinge c = 0.99 needs 3200 panels on the finest lattice"):
         DoubletLatticeAerodynamics().loads(np.array([0.3]), 0.5, AeroGeometry(-0.2, 0.99))
     # Allowed once max_panels admits it (accuracy then as for any hinge on an edge).
     p = provider(max_panels=3200)

@@ -11,7 +11,7 @@ Where the panels are equal, K depends on i − j only and the influence matrix i
 2N − 1 kernel values per reduced frequency. The flap hinge lies on a panel edge: of a uniform
 lattice where one with about the panels asked for exists, otherwise of a two-block lattice
 (n₁ equal panels on [−1, c], n₂ on [c, 1], widths within 0.5 %), whose off-diagonal blocks
-are interpolated in the width mismatch. Lift, moment about the elastic axis and hinge moment
+are expanded in the width-mismatch shift. Lift, moment about the elastic axis and hinge moment
 are sums over the panels. The lattice error is a power
 series in the panel width h (leading term O(h), from the hinge and the edges); by default three
 lattices N, 2N, 4N are combined by Richardson extrapolation, leaving O(h³).
@@ -272,9 +272,8 @@ def plan_lattices(
             if first_flap is not None and needed <= coarse_max:
                 raise ValueError(
                     f"flap hinge c = {hinge:g} needs {n * scale} panels on the finest lattice "
-                    f"for {MIN_FLAP_PANELS} flap panels with the hinge on an edge, more than "
-                    f"max_panels = {settings.max_panels} allows with {levels} Richardson "
-                    f"levels; raise max_panels or move the hinge forward"
+                    f"for {MIN_FLAP_PANELS} flap panels as wide as the others, more than "
+                    f"max_panels = {settings.max_panels} allows with {levels} Richardson levels"
                 )
             raise ValueError(
                 f"reduced frequency k = {float(k):g} at M = {mach:g} needs {n * scale} panels on "
@@ -498,7 +497,7 @@ def _shifted_toeplitz(
     wavenumber = float(np.max(k, initial=0.0)) / (1.0 - mach * mach)  # of e^{iu}, u = kx/β²
     spread = np.maximum(half / np.abs(base + 0.5 * (lo + hi))[present], half * wavenumber)
     if np.max(spread) > SHIFT_SPAN:
-        # Widths too unequal for the interpolation (not planned by default): every value.
+        # Widths too unequal for the expansion (not planned by default): every value.
         separation = (diagonal + 0.5) * h + shift
         unique, inverse = np.unique(separation, return_inverse=True)
         return kernel(k, unique, mach)[:, inverse.reshape(separation.shape)]
@@ -643,7 +642,7 @@ class DoubletLatticeAerodynamics(AerodynamicsProvider):
         return _cached_table(m, k.tobytes(), a, c, self.settings)
 
     def check(self, context: CaseContext) -> list[Problem]:
-        """Report a supersonic or negative Mach number, and a hinge no lattice can honour."""
+        """Report a supersonic or negative Mach number, and a flap too short for max_panels."""
         problems = []
         mach = context.mach
         if isinstance(mach, int | float) and not isinstance(mach, bool):

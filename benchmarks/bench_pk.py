@@ -10,6 +10,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,10 @@ CASES = ROOT / "cases" / "presente2001"
 
 
 def variant(folder: Path, name: str, source: str, *replacements: tuple[str, str]) -> Path:
+    """``source`` with ``method = "pk"`` as ``folder/name.toml``; a case extending
+    ``full_scale.toml`` extends the p-k variant ``full_scale_pk.toml`` (write that first)."""
     text = (CASES / source).read_text().replace('method = "p"', 'method = "pk"')
+    text = text.replace('extends = "full_scale.toml"', 'extends = "full_scale_pk.toml"')
     for old, new in replacements:
         assert old in text, old
         text = text.replace(old, new)
@@ -45,20 +49,23 @@ def in_process() -> None:
             found, _, _ = st.pk_sweep(problem, start, high)
             st.pk_crossings(problem, found)
 
-        report(
-            f"in-process p-k root locus + crossings, {name} ({system.aerodynamics.kind})",
-            median_seconds(locus, repeats=7),
-            0.030 if mach == 0.0 else 0.150,
-        )
+        target = 0.030 if mach == 0.0 else 0.150
+        label = f"in-process p-k root locus + crossings, {name} ({system.aerodynamics.kind})"
+        report(label, median_seconds(locus, repeats=7), target)
+        report("  the same, CPU time", median_seconds(locus, 7, clock=time.process_time), target)
 
 
 def main() -> None:
+    """Each row's median wall time. On a shared machine compare with ``main`` by
+    ``farm-bench --vs`` instead (docs/performance.md, "The p-k flutter search")."""
+
     def run(*args: str) -> None:
         subprocess.run([str(AEROSCALE), *args], check=True, capture_output=True, cwd=ROOT)
 
     with tempfile.TemporaryDirectory() as folder:
         tmp = Path(folder)
         out = str(tmp / "out")
+        full = str(variant(tmp, "full_scale_pk", "full_scale.toml"))
         incompressible = str(variant(tmp, "incompressible_pk", "incompressible.toml"))
         report(
             "plain numpy/scipy p-k script (benchmarks/plain_pk.py), process start to JSON",
@@ -81,7 +88,6 @@ def main() -> None:
             median_seconds(lambda: run("run", incompressible, "--json", "-o", out)),
             1.0,
         )
-        full = str(variant(tmp, "full_scale_pk", "full_scale.toml"))
         report(
             "aeroscale run full_scale (dlm, matched, pk) --json --no-record",
             median_seconds(lambda: run("run", full, "--json", "--no-record", "-o", out), 3),

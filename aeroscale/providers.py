@@ -9,7 +9,8 @@ they never print, write files or log.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -17,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from aeroscale import settings as _settings
+from aeroscale.errors import AeroscaleError, AnalysisError, PluginError
 
 if TYPE_CHECKING:
     from aeroscale.errors import Problem
@@ -71,6 +73,27 @@ class Provider:
         return []
 
 
+@contextmanager
+def provider_call(provider: Provider | type[Provider]) -> Iterator[None]:
+    """Turn a provider's unexpected exception into an error that names it.
+
+    Every call from aeroscale into a provider object goes through this. A ``ValueError`` is
+    the provider refusing an input it cannot serve (e.g. a lattice larger than its limit): an
+    analysis error with the provider's own message. Anything else is a plugin failure (exit
+    code 3). aeroscale's own errors pass through unchanged.
+    """
+    section = getattr(provider, "section", "?")
+    name = f"[{section}] {getattr(provider, 'kind', type(provider).__name__)}"
+    try:
+        yield
+    except AeroscaleError:
+        raise
+    except ValueError as exc:
+        raise AnalysisError(f"{name}: {exc}", "check that table's settings") from exc
+    except Exception as exc:
+        raise PluginError(f"{name} failed: {type(exc).__name__}: {exc}") from exc
+
+
 @dataclass(frozen=True)
 class CaseContext:
     """What a provider may look at when checking itself against the rest of the case."""
@@ -92,6 +115,9 @@ class AerodynamicsProvider(Provider):
     section: ClassVar[str] = "aerodynamics"
     #: True when the loads depend on Mach number (the engine then supports the matched point).
     mach_dependent: ClassVar[bool] = False
+    #: True for an incompressible provider that Mach-dependent ones are compared with in a
+    #: run's extras (``aero_comparison``; the first registered one is used).
+    reference: ClassVar[bool] = False
 
     def loads(
         self, reduced_frequencies: FloatArray, mach: float, geometry: AeroGeometry

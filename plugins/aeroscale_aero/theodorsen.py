@@ -191,6 +191,7 @@ class TheodorsenAerodynamics(AerodynamicsProvider):
         "Incompressible unsteady thin-airfoil loads (Theodorsen 1935, with flap)"
     )
     mach_dependent: ClassVar[bool] = False
+    reference: ClassVar[bool] = True
 
     def loads(
         self, reduced_frequencies: FloatArray, mach: float, geometry: AeroGeometry

@@ -31,6 +31,7 @@ from aeroscale.analysis.openloop import (
 from aeroscale.case.model import Case
 from aeroscale.errors import AeroscaleError, AnalysisError
 from aeroscale.providers import AerodynamicsProvider, provider_call
+from aeroscale.registry import Registry
 from aeroscale.results import Results
 
 __all__ = [
@@ -61,14 +62,19 @@ __all__ = [
 ]
 
 
-def reference_aerodynamics() -> AerodynamicsProvider | None:
+def reference_aerodynamics(registry: Registry | None = None) -> AerodynamicsProvider | None:
     """The incompressible reference a Mach-dependent provider is compared with in the extras:
     the first registered aerodynamics provider that declares itself one
-    (:attr:`AerodynamicsProvider.reference`), with its default settings; ``None`` if none."""
-    # Lazy: the registry loads every plugin, which only a run that reaches the extras needs.
-    from aeroscale.plugins import default_registry
+    (:attr:`AerodynamicsProvider.reference`), with its default settings; ``None`` if none.
 
-    registry = default_registry()
+    ``registry`` defaults to the process-wide one.
+    """
+    if registry is None:
+        # Lazy: building the registry loads every plugin; only a run that reaches the
+        # extras with a Mach-dependent provider needs it.
+        from aeroscale.plugins import default_registry
+
+        registry = default_registry()
     for registration in registry.registrations():
         provider = registration.provider
         if (

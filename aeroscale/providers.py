@@ -5,44 +5,35 @@ names it by, and a :class:`~aeroscale.settings.Settings` model of its own keys. 
 provider classes from the ``aeroscale_providers`` hook (see :mod:`aeroscale.hookspecs`); the
 engine instantiates them with their validated settings. Providers compute and return data;
 they never print, write files or log.
+
+Each section's base class below also declares the section itself (``section_*`` attributes:
+its role, whether a case needs it, its default kind, the sections it needs);
+:mod:`aeroscale.sections` builds the one table of sections from them. The methods a provider
+must implement are abstract: the registry refuses a class that leaves one out.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+import abc
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
-
-import numpy as np
-from numpy.typing import NDArray
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 from aeroscale import settings as _settings
-from aeroscale.errors import AeroscaleError, AnalysisError, PluginError
+from aeroscale.contracts import ComplexArray, FloatArray, RationalApproximation
+from aeroscale.errors import AeroscaleError, AnalysisError, PluginError, Problem
+from aeroscale.model.section import AeroGeometry, TypicalSection
 
-if TYPE_CHECKING:
-    from aeroscale.errors import Problem
-    from aeroscale.model.section import AeroGeometry, TypicalSection
+__all__ = ["ComplexArray", "FloatArray", "RationalApproximation"]  # re-exported for plugins
 
-ComplexArray = NDArray[np.complex128]
-FloatArray = NDArray[np.float64]
-
-#: The case-file sections that are resolved through providers, in resolution order.
-PROVIDER_SECTIONS = (
-    "aerodynamics",
-    "approximation",
-    "actuator",
-    "controller",
-    "observer",
-    "scaling",
-)
-#: Sections whose providers are not named by a case file (output sinks).
-OUTPUT_SECTIONS = ("recorder",)
-#: Sections whose providers are named inside another table (``[scaling] preset = ...``).
-AUXILIARY_SECTIONS = ("scaling-preset",)
+#: Where a section's providers are named: by a case-file table of the section's name
+#: (``[aerodynamics] kind = ...``), not at all (an output sink, e.g. a recorder), or inside
+#: another section's table (``[scaling] preset = ...``).
+SectionRole = Literal["table", "output", "auxiliary"]
 
 
-class Provider:
+class Provider(abc.ABC):
     """Base of every provider.
 
     Class attributes
@@ -55,12 +46,36 @@ class Provider:
         The provider's own keys (besides ``kind``).
     summary : str
         One line for ``aeroscale plugins`` and the docs.
+    needs_tables : tuple of str
+        Case-file tables this provider cannot work without, dotted (e.g. ``"section.flap"``);
+        the loader reports a missing one at the provider's ``kind``.
+
+    Declared by each section's base class (read from the base only, by
+    :mod:`aeroscale.sections`; a provider does not change them):
+
+    section_role : {"table", "output", "auxiliary"}
+        See :data:`SectionRole`.
+    section_required : bool
+        Every case names one (``[aerodynamics]``).
+    section_default_kind : str or None
+        The kind a case without the table gets (``None``: no provider then).
+    section_requires : tuple of str
+        Sections a case naming this one must also have (a controller needs an actuator).
+    section_named_in : str or None
+        For an auxiliary section, the section whose table names its kinds.
     """
 
     section: ClassVar[str]
     kind: ClassVar[str]
     Settings: ClassVar[type[_settings.Settings]] = _settings.EmptySettings
     summary: ClassVar[str] = ""
+    needs_tables: ClassVar[tuple[str, ...]] = ()
+
+    section_role: ClassVar[SectionRole] = "table"
+    section_required: ClassVar[bool] = False
+    section_default_kind: ClassVar[str | None] = None
+    section_requires: ClassVar[tuple[str, ...]] = ()
+    section_named_in: ClassVar[str | None] = None
 
     def __init__(self, settings: _settings.Settings | None = None):
         self.settings = settings if settings is not None else self.Settings()
@@ -113,12 +128,14 @@ class AerodynamicsProvider(Provider):
     """
 
     section: ClassVar[str] = "aerodynamics"
+    section_required: ClassVar[bool] = True
     #: True when the loads depend on Mach number (the engine then supports the matched point).
     mach_dependent: ClassVar[bool] = False
     #: True for an incompressible provider that Mach-dependent ones are compared with in a
     #: run's extras (``aero_comparison``; the first registered one is used).
     reference: ClassVar[bool] = False
 
+    @abc.abstractmethod
     def loads(
         self, reduced_frequencies: FloatArray, mach: float, geometry: AeroGeometry
     ) -> ComplexArray:
@@ -138,7 +155,6 @@ class AerodynamicsProvider(Provider):
         ndarray, shape (nk, n, n), complex
             Q[j] maps {ξ, α, β} amplitudes to {−C_l, 2C_m, 2C_h} at k = reduced_frequencies[j].
         """
-        raise NotImplementedError
 
     def diagnostics(
         self, reduced_frequencies: FloatArray, mach: float, geometry: AeroGeometry
@@ -154,71 +170,19 @@ class AerodynamicsProvider(Provider):
         return {}
 
 
-@dataclass(frozen=True)
-class RationalApproximation:
-    """Roger-type rational approximation of Q (Eq. 4).
-
-    Q(s̄) ≈ A0 + A1 s̄ + A2 s̄² + D̄ (I s̄ − R)⁻¹ E s̄, with s̄ = (b/V) s.
-
-    Attributes
-    ----------
-    c0, c1, c2 : ndarray, shape (n, n)
-        [C_0], [C_1], [C_2].
-    d : ndarray, shape (n, n·n_lag)
-        [D̄].
-    e : ndarray, shape (n·n_lag, n)
-        [E].
-    r : ndarray, shape (n·n_lag, n·n_lag)
-        [R] (diagonal, −γ_j on the diagonal).
-    lags : tuple of float
-        γ_j.
-    reduced_frequencies : ndarray, shape (nk,)
-        The k at which the fit was made.
-    exact : ndarray, shape (nk, n, n), complex
-        Q(k) that was fitted.
-    fit_error : ndarray, shape (n, n)
-        Per element: ‖fit − exact‖₂ / max(‖exact‖₂, tiny) over the k grid.
-    """
-
-    c0: FloatArray
-    c1: FloatArray
-    c2: FloatArray
-    d: FloatArray
-    e: FloatArray
-    r: FloatArray
-    lags: tuple[float, ...]
-    reduced_frequencies: FloatArray
-    exact: ComplexArray
-    fit_error: FloatArray
-
-    @property
-    def n_lag_states(self) -> int:
-        return int(self.r.shape[0])
-
-    def evaluate(self, s_bar: NDArray[Any]) -> ComplexArray:
-        """Q(s̄) of the fit, shape (len(s_bar), n, n)."""
-        s = np.atleast_1d(np.asarray(s_bar, dtype=complex))
-        n = self.c0.shape[0]
-        out = np.empty((s.size, n, n), dtype=complex)
-        eye = np.eye(self.n_lag_states)
-        for j, sj in enumerate(s):
-            lag = self.d @ np.linalg.solve(eye * sj - self.r, self.e) * sj if self.r.size else 0.0
-            out[j] = self.c0 + self.c1 * sj + self.c2 * sj**2 + lag
-        return out
-
-
 class ApproximationProvider(Provider):
     """Turns a Q(k) table into a rational (time-domain) approximation."""
 
     section: ClassVar[str] = "approximation"
+    section_default_kind: ClassVar[str | None] = "roger"
 
+    @abc.abstractmethod
     def reduced_frequencies(self) -> FloatArray:
         """The k grid the approximation is to be fitted on, shape (nk,)."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def fit(self, reduced_frequencies: FloatArray, loads: ComplexArray) -> RationalApproximation:
         """Fit ``loads`` (nk, n, n) sampled at ``reduced_frequencies`` (nk,)."""
-        raise NotImplementedError
 
     def lag_states(self, dof: int) -> int | None:
         """Number of aerodynamic lag states for ``dof`` structural DOFs, if known before the
@@ -310,6 +274,7 @@ class ControllerProvider(Provider):
     """
 
     section: ClassVar[str] = "controller"
+    section_requires: ClassVar[tuple[str, ...]] = ("actuator",)
 
     @property
     def design_speed(self) -> float | None:
@@ -338,6 +303,7 @@ class ObserverProvider(Provider):
     """A state estimator for the unmeasurable states (e.g. the aerodynamic lag states)."""
 
     section: ClassVar[str] = "observer"
+    section_requires: ClassVar[tuple[str, ...]] = ("controller",)
 
     if TYPE_CHECKING:  # names used in the signatures below only
         from aeroscale.model.simulation import StateEstimator
@@ -397,30 +363,33 @@ class ScalingPresetProvider(Provider):
     """
 
     section: ClassVar[str] = "scaling-preset"
+    section_role: ClassVar[SectionRole] = "auxiliary"
+    section_named_in: ClassVar[str | None] = "scaling"
     #: The preset reads ``[scaling] gas`` (the request's ``gas``); for any other preset a
     #: ``gas`` is refused rather than silently ignored.
     uses_gas: ClassVar[bool] = False
 
+    @abc.abstractmethod
     def rule(self, request: Any) -> Any:
         """Return a :class:`aeroscale.scaling.rules.Rule` for a
         :class:`aeroscale.scaling.settings.ScalingRequest`; raise
         :class:`aeroscale.scaling.rules.ScalingError` for factors it cannot honour."""
-        raise NotImplementedError
 
 
 class RecorderProvider(Provider):
     """An output sink that consumes finished results (e.g. a Rerun recording)."""
 
     section: ClassVar[str] = "recorder"
+    section_role: ClassVar[SectionRole] = "output"
     #: File suffix the recorder writes, e.g. ``".rrd"``.
     suffix: ClassVar[str] = ""
     #: Written by every ``aeroscale run`` unless ``--no-record``; otherwise only on request
     #: (``--figures`` for the built-in ``figures`` recorder).
     default_enabled: ClassVar[bool] = True
 
+    @abc.abstractmethod
     def record(self, results: Any, path: Any) -> None:
         """Write ``results`` to ``path`` (the engine makes the write atomic)."""
-        raise NotImplementedError
 
     #: Also draws parameter studies (``aeroscale sweep``) with :meth:`record_study`.
     records_studies: ClassVar[bool] = False
@@ -434,7 +403,3 @@ class RecorderProvider(Provider):
         values in row order; ``None`` for an empty cell). See docs/plugins.md.
         """
         raise NotImplementedError
-
-
-def provider_sections() -> Sequence[str]:
-    return (*PROVIDER_SECTIONS, *OUTPUT_SECTIONS, *AUXILIARY_SECTIONS)

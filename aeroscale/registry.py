@@ -5,22 +5,14 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from aeroscale import providers as _providers
 from aeroscale.errors import PluginError, did_you_mean
 from aeroscale.providers import Provider
+from aeroscale.sections import SECTIONS
 from aeroscale.settings import Settings
 
-#: Each provider section and the base class its providers subclass.
-SECTION_BASES: dict[str, type[Provider]] = {
-    "aerodynamics": _providers.AerodynamicsProvider,
-    "approximation": _providers.ApproximationProvider,
-    "actuator": _providers.ActuatorProvider,
-    "controller": _providers.ControllerProvider,
-    "observer": _providers.ObserverProvider,
-    "scaling": _providers.ScalingProvider,
-    "scaling-preset": _providers.ScalingPresetProvider,
-    "recorder": _providers.RecorderProvider,
-}
+#: Each provider section and the base class its providers subclass (from the table of
+#: sections, :mod:`aeroscale.sections`).
+SECTION_BASES: dict[str, type[Provider]] = {name: s.base for name, s in SECTIONS.items()}
 
 
 @dataclass(frozen=True)
@@ -52,10 +44,22 @@ class Registry:
     _entries: dict[tuple[str, str], Registration] = field(default_factory=dict)
     _conflicts: dict[tuple[str, str], list[Registration]] = field(default_factory=dict)
     broken: list[BrokenPlugin] = field(default_factory=list)
+    #: (section, kind) → why its provider class was refused, for a case that names it.
+    _refused: dict[tuple[str, str], str] = field(default_factory=dict)
 
     def register(self, provider: type[Provider], plugin: str, version: str) -> None:
-        """Add one provider class; a clash with an earlier plugin becomes a conflict."""
+        """Add one provider class; a clash with an earlier plugin becomes a conflict.
+
+        A class that is not a well-formed provider is refused: its plugin is listed as
+        broken with the reason. One that leaves an abstract method of its section's base
+        unimplemented is refused too, and a case naming its kind then fails with that reason
+        (a plugin failure) instead of meeting the missing method in the middle of a run.
+        """
         problem = _shape_problem(provider)
+        if problem is None:
+            problem = _abstract_problem(provider)
+            if problem is not None:
+                self._refused[(provider.section, provider.kind)] = f"plugin '{plugin}': {problem}"
         if problem:
             self.broken.append(BrokenPlugin(plugin, problem))
             return
@@ -74,14 +78,22 @@ class Registry:
         Raises
         ------
         PluginError
-            If two plugins claim the kind.
+            If two plugins claim the kind, or its provider class was refused.
         KeyError
             If no plugin provides it (the caller turns this into a case error with a hint).
         """
         key = (section, kind)
         if key in self._conflicts:
             raise PluginError(self.conflict_message(key))
+        if key not in self._entries and key in self._refused:
+            raise PluginError(self._refused[key])
         return self._entries[key]
+
+    def refusal(self, section: str, kind: str) -> str | None:
+        """Why the provider class of (section, kind) was refused at registration, if it was
+        (and no other plugin provides the kind)."""
+        key = (section, kind)
+        return self._refused.get(key) if key not in self._entries else None
 
     def conflict_message(self, key: tuple[str, str]) -> str:
         names = " and ".join(f"'{r.plugin}'" for r in self._conflicts[key])
@@ -143,3 +155,17 @@ def _shape_problem(provider: object) -> str | None:
     if not (isinstance(settings, type) and issubclass(settings, Settings)):
         return f"provider {name}: Settings must subclass aeroscale.settings.Settings"
     return None
+
+
+def _abstract_problem(provider: type[Provider]) -> str | None:
+    """Why a provider class with abstract methods left cannot be used, naming them all."""
+    missing = sorted(getattr(provider, "__abstractmethods__", ()))
+    if not missing:
+        return None
+    base = SECTION_BASES[provider.section]
+    methods = ", ".join(f"{name}()" for name in missing)
+    return (
+        f"provider {provider.__name__} ([{provider.section}] kind "
+        f"'{provider.kind}') does not implement {methods}, abstract in {base.__name__}; "
+        "see docs/plugins.md"
+    )

@@ -37,18 +37,12 @@ from aeroscale.case.load import load_case_text
 from aeroscale.errors import EXIT_INVALID_CASE, EXIT_OK, EXIT_PLUGIN, CaseError, PluginError
 from aeroscale.plugins import BUILTIN_PLUGINS, build_registry, plugin_manager
 from aeroscale.providers import (
-    ActuatorProvider,
     AerodynamicsProvider,
-    ApproximationProvider,
-    ControllerProvider,
-    ObserverProvider,
     Provider,
     RecorderProvider,
-    ScalingPresetProvider,
-    ScalingProvider,
-    provider_sections,
 )
-from aeroscale.registry import Registry
+from aeroscale.registry import SECTION_BASES, Registry
+from aeroscale.sections import SECTIONS, provider_sections
 from aeroscale.settings import Settings
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -57,18 +51,6 @@ FIXTURES = Path(__file__).resolve().parent / "plugin_fixtures"
 
 #: What a kind must look like (DESIGN.md §4): lowercase words joined by single hyphens.
 KIND = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
-
-#: Section → the provider base class the engine expects there.
-SECTION_BASES: dict[str, type[Provider]] = {
-    "aerodynamics": AerodynamicsProvider,
-    "approximation": ApproximationProvider,
-    "actuator": ActuatorProvider,
-    "controller": ControllerProvider,
-    "observer": ObserverProvider,
-    "scaling": ScalingProvider,
-    "scaling-preset": ScalingPresetProvider,
-    "recorder": RecorderProvider,
-}
 
 #: The built-ins a minimal case needs.
 THEODORSEN_AND_ROGER = ("aeroscale_aero.theodorsen", "aeroscale_approx.roger")
@@ -121,28 +103,35 @@ method = "p"
 # ---------------------------------------------------------------------------------------------
 
 
-class _Fixed(AerodynamicsProvider):
+class _Aero(AerodynamicsProvider):
+    """Implements the abstract method, so that only what each test changes is wrong."""
+
+    def loads(self, reduced_frequencies: Any, mach: float, geometry: Any) -> Any:
+        return np.zeros((np.size(reduced_frequencies), geometry.dof, geometry.dof), complex)
+
+
+class _Fixed(_Aero):
     kind: ClassVar[str] = "fixed"
     summary: ClassVar[str] = "test"
 
 
-class _FixedAgain(AerodynamicsProvider):
+class _FixedAgain(_Aero):
     kind: ClassVar[str] = "fixed"
 
 
-class _Other(AerodynamicsProvider):
+class _Other(_Aero):
     kind: ClassVar[str] = "other-kind"
 
 
-class _NoKind(AerodynamicsProvider):
+class _NoKind(_Aero):
     pass
 
 
-class _Upper(AerodynamicsProvider):
+class _Upper(_Aero):
     kind: ClassVar[str] = "Theodorsen"
 
 
-class _Underscore(AerodynamicsProvider):
+class _Underscore(_Aero):
     kind: ClassVar[str] = "quasi_steady"
 
 
@@ -202,7 +191,7 @@ def test_registry_conflict_names_both_plugins_and_spares_other_kinds() -> None:
 
 
 def test_registry_third_claim_joins_the_conflict() -> None:
-    class _FixedThird(AerodynamicsProvider):
+    class _FixedThird(_Aero):
         kind: ClassVar[str] = "fixed"
 
     registry = _registry((_Fixed, "a"), (_FixedAgain, "b"), (_FixedThird, "c"))
@@ -213,6 +202,9 @@ def test_registry_third_claim_joins_the_conflict() -> None:
 def test_same_kind_in_different_sections_is_no_conflict() -> None:
     class _Recorder(RecorderProvider):
         kind: ClassVar[str] = "fixed"
+
+        def record(self, results: Any, path: Any) -> None:
+            return None
 
     registry = _registry((_Fixed, "a"), (_Recorder, "b"))
     assert registry.conflicts() == []
@@ -262,6 +254,99 @@ def test_case_with_conflicting_kind_names_both_plugins() -> None:
     # ... while a case using another kind still loads.
     case = load_case_text(CASE_TEMPLATE.format(kind="theodorsen"), "y.toml", registry=registry)
     assert case.providers["aerodynamics"].plugin == "aeroscale_aero.theodorsen"
+
+
+class _HalfDone(AerodynamicsProvider):
+    """Leaves ``loads`` (abstract in AerodynamicsProvider) unimplemented."""
+
+    kind: ClassVar[str] = "half-done"
+
+
+class _HalfRecorder(RecorderProvider):
+    kind: ClassVar[str] = "half-recorder"
+
+
+def test_provider_with_abstract_methods_left_is_refused_naming_all() -> None:
+    registry = _registry((_HalfDone, "plugin-h"), (_HalfRecorder, "plugin-r"), (_Other, "ok"))
+    reasons = {b.plugin: b.reason for b in registry.broken}
+    assert set(reasons) == {"plugin-h", "plugin-r"}
+    for plugin, cls, section, method, base in (
+        ("plugin-h", "_HalfDone", "[aerodynamics]", "loads()", "AerodynamicsProvider"),
+        ("plugin-r", "_HalfRecorder", "[recorder]", "record()", "RecorderProvider"),
+    ):
+        for word in (cls, section, method, base):
+            assert word in reasons[plugin], (word, reasons[plugin])
+    assert registry.kinds("aerodynamics") == ["other-kind"]
+    # Naming the kind is a plugin failure (exit 3) whose message names the plugin too.
+    with pytest.raises(PluginError) as info:
+        registry.get("aerodynamics", "half-done")
+    assert info.value.exit_code == EXIT_PLUGIN
+    assert "plugin 'plugin-h'" in str(info.value) and "loads()" in str(info.value)
+
+
+def test_case_naming_a_refused_provider_fails_as_a_plugin_error() -> None:
+    registry = build_registry(builtins=THEODORSEN_AND_ROGER, entry_points=False)
+    registry.register(_HalfDone, "plugin-h", "1")
+    with pytest.raises(PluginError) as info:
+        load_case_text(CASE_TEMPLATE.format(kind="half-done"), "x.toml", registry=registry)
+    assert info.value.exit_code == EXIT_PLUGIN
+    assert "plugin 'plugin-h'" in str(info.value) and "_HalfDone" in str(info.value)
+    assert "loads()" in str(info.value)
+    # Another plugin providing the kind properly makes it usable again.
+    registry.register(type("_Whole", (_Aero,), {"kind": "half-done"}), "plugin-w", "1")
+    case = load_case_text(CASE_TEMPLATE.format(kind="half-done"), "y.toml", registry=registry)
+    assert case.providers["aerodynamics"].plugin == "plugin-w"
+
+
+def test_every_base_declares_its_abstract_methods() -> None:
+    """The methods a plugin author must write are exactly the abstract ones (docs/plugins.md);
+    a base without any is a section whose providers need only declare themselves."""
+    abstract = {name: set(s.base.__abstractmethods__) for name, s in SECTIONS.items()}
+    assert abstract["aerodynamics"] == {"loads"}
+    assert abstract["approximation"] == {"reduced_frequencies", "fit"}
+    assert abstract["scaling-preset"] == {"rule"}
+    assert abstract["recorder"] == {"record"}
+    assert abstract["scaling"] == set()
+
+
+def test_table_of_sections_is_what_the_bases_declare() -> None:
+    assert SECTION_BASES == {name: s.base for name, s in SECTIONS.items()}
+    assert [s.name for s in SECTIONS.values() if s.role == "table"][:2] == [
+        "aerodynamics",
+        "approximation",
+    ]
+    assert [n for n, s in SECTIONS.items() if s.required] == ["aerodynamics"]
+    assert SECTIONS["approximation"].default_kind == "roger"
+    assert SECTIONS["controller"].requires == ("actuator",)
+    assert SECTIONS["observer"].requires == ("controller",)
+    assert SECTIONS["recorder"].role == "output"
+    assert SECTIONS["scaling-preset"].role == "auxiliary"
+    assert SECTIONS["scaling-preset"].named_in == "scaling"
+    # A section is resolved after every section it requires.
+    order = list(SECTIONS)
+    for name, section in SECTIONS.items():
+        assert all(order.index(other) < order.index(name) for other in section.requires), name
+    # The lists the rest of aeroscale uses are the table's.
+    from aeroscale.case.schema import PROVIDER_TABLES
+
+    assert PROVIDER_TABLES == {
+        n: (s.required, s.default_kind) for n, s in SECTIONS.items() if s.role == "table"
+    }
+    assert set(provider_sections()) == set(SECTIONS)
+
+
+def test_reference_aerodynamics_is_the_declared_one_not_a_kind_name() -> None:
+    from aeroscale.engine import reference_aerodynamics
+
+    class _Reference(_Aero):
+        kind: ClassVar[str] = "my-incompressible"
+        reference: ClassVar[bool] = True
+
+    assert reference_aerodynamics(_registry((_Other, "a"))) is None
+    found = reference_aerodynamics(_registry((_Other, "a"), (_Reference, "b")))
+    assert isinstance(found, _Reference)
+    builtins = build_registry(builtins=THEODORSEN_AND_ROGER, entry_points=False)
+    assert getattr(reference_aerodynamics(builtins), "kind", None) == "theodorsen"
 
 
 def test_build_registry_names_a_missing_builtin_and_keeps_the_rest() -> None:
@@ -335,7 +420,8 @@ def test_providers_are_attributed_to_the_plugin_that_returned_them(plugin_module
         "from aeroscale.providers import AerodynamicsProvider\n"
         "class A(AerodynamicsProvider):\n"
         "    kind: ClassVar[str] = 'test-a'\n"
-        "class B(AerodynamicsProvider):\n"
+        "    def loads(self, k, mach, geometry): return None\n"
+        "class B(A):\n"
         "    kind: ClassVar[str] = 'test-b'\n"
         "@aeroscale.hookimpl\n"
         "def aeroscale_providers():\n"
@@ -413,7 +499,7 @@ def test_registry_rejects_unknown_section() -> None:
 
 
 def test_registry_rejects_settings_that_are_not_settings() -> None:
-    class _BadSettings(AerodynamicsProvider):
+    class _BadSettings(_Aero):
         kind: ClassVar[str] = "bad-settings"
         Settings: ClassVar[Any] = dict
 
@@ -572,6 +658,7 @@ DISTRIBUTIONS = {
     "broken": FIXTURES / "broken-import",
     "duplicate": FIXTURES / "duplicate-kind",
     "hook-raises": FIXTURES / "hook-raises",
+    "abstract": FIXTURES / "abstract-left",
 }
 
 
@@ -782,3 +869,23 @@ def test_plugin_whose_hook_raises_is_named_and_spares_the_rest(
     assert "aeroscale_providers raised RuntimeError" in named[0]
     assert "Traceback" not in result.stdout + result.stderr
     assert any(r[:2] == ["aerodynamics", "quasi-steady"] for r in _rows(result.stdout))
+
+
+def test_installed_provider_with_abstract_method_left_is_refused(
+    installed: dict[str, Path], tmp_path: Path
+) -> None:
+    paths = [installed["abstract"], installed["example"]]
+    result = _aeroscale(["plugins"], paths, tmp_path)
+    assert result.returncode == EXIT_PLUGIN
+    (named,) = _named(_problems(result.stdout), "aeroscale-fixture-abstract")
+    for word in ("HalfDoneAerodynamics", "[aerodynamics]", "'half-done'", "loads()"):
+        assert word in named, named
+    assert not any(r[:2] == ["aerodynamics", "half-done"] for r in _rows(result.stdout))
+    assert any(r[:2] == ["aerodynamics", "quasi-steady"] for r in _rows(result.stdout))
+    # A case naming it stops before anything runs, with the same message and exit code 3.
+    run = _aeroscale(_run(_case(tmp_path, "half-done"), tmp_path / "o1"), paths, tmp_path)
+    assert run.returncode == EXIT_PLUGIN, run.stderr
+    assert "HalfDoneAerodynamics" in run.stderr and "loads()" in run.stderr
+    assert _named([run.stderr], "aeroscale-fixture-abstract"), run.stderr
+    assert "Traceback" not in run.stderr
+    assert not (tmp_path / "o1").exists()

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from aeroscale.case.schema import CORE_TABLES, PROVIDER_TABLES, SCHEMA_VERSION
+from aeroscale.case.schema import CORE_TABLES, SCHEMA_VERSION
 from aeroscale.registry import Registry
+from aeroscale.sections import TABLE_SECTIONS
 from aeroscale.settings import quantity_json_schema
 
 
@@ -24,7 +25,7 @@ def case_json_schema(registry: Registry) -> dict[str, Any]:
 
     for name, (model, _) in CORE_TABLES.items():
         properties[name] = add(model, model.__name__)
-    for section, _required in PROVIDER_TABLES.items():
+    for section in (s.name for s in TABLE_SECTIONS):
         alternatives = []
         for registration in registry.registrations():
             provider = registration.provider
@@ -50,7 +51,7 @@ def case_json_schema(registry: Registry) -> dict[str, Any]:
     required = [
         "schema",
         *(n for n, (_, req) in CORE_TABLES.items() if req),
-        *(n for n, (req, _) in PROVIDER_TABLES.items() if req),
+        *(s.name for s in TABLE_SECTIONS if s.required),
     ]
     properties["extends"] = {
         "type": "string",

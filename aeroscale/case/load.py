@@ -32,6 +32,7 @@ from aeroscale.errors import CaseError, PluginError, did_you_mean
 from aeroscale.model.section import FlapProperties, Scales, TypicalSection
 from aeroscale.providers import CaseContext, Provider
 from aeroscale.registry import Registry
+from aeroscale.sections import SECTIONS
 from aeroscale.settings import Settings
 
 
@@ -157,7 +158,7 @@ def _resolve(
         if resolved is not None:
             providers[name] = resolved
 
-    simulations = _resolve_simulations(document, c)
+    simulations = _resolve_simulations(document, c, registry)
 
     section_settings = cast(SectionSettings | None, core["section"])
     flow = cast(FlowSettings | None, core["flow"])
@@ -200,27 +201,18 @@ def _resolve(
             for problem in resolved.instance.check(context):
                 tbl = tuple(problem.section.split(".")) if problem.section else (name,)
                 c.add(problem.message, tbl, (problem.key,) if problem.key else (), problem.hint)
-    for needs, needed, example in (
-        ("controller", "actuator", "flap"),
-        ("observer", "controller", "lqr"),
-    ):
-        if needs in providers and needed not in document:
-            c.add(
-                f"{_a(needs)} [{needs}] needs {_a(needed)} [{needed}]",
-                (needs,),
-                ("kind",),
-                f'add {_a(needed)} [{needed}] table, e.g. kind = "{example}"',
-            )
-    if "actuator" in providers and section is not None and section.flap is None:
-        kind = providers["actuator"].kind
-        already = any(p.section == "actuator" and p.key == "kind" for p in c.problems)
-        if kind == "flap" and not already:  # the flap provider's own check may have said so
-            c.add(
-                "a flap actuator needs a flap",
-                ("actuator",),
-                ("kind",),
-                "add a [section.flap] table or remove [actuator]",
-            )
+    for needs in providers:
+        for needed in SECTIONS[needs].requires:
+            if needed not in document:
+                c.add(
+                    f"{_a(needs)} [{needs}] needs {_a(needed)} [{needed}]",
+                    (needs,),
+                    ("kind",),
+                    _add_table(registry, needed),
+                )
+    if section_settings is not None:
+        for name, resolved in providers.items():
+            _needed_tables(name, resolved, document, c)
 
     stability = cast(StabilitySettings, core["stability"])
     notes = plausibility.review(
@@ -276,6 +268,36 @@ def _a(word: str) -> str:
     return "an" if word[0] in "aeiou" else "a"
 
 
+def _add_table(registry: Registry, section: str, parenthesised: bool = False) -> str:
+    """``add a [section] table, e.g. kind = "..."``, with the section's default kind or its
+    first installed one (the core names no kind of its own)."""
+    kinds = registry.kinds(section)
+    example = SECTIONS[section].default_kind or (kinds[0] if kinds else None)
+    text = f"add {_a(section)} [{section}] table"
+    if example is None:
+        return text
+    return text + (f' (e.g. kind = "{example}")' if parenthesised else f', e.g. kind = "{example}"')
+
+
+def _needed_tables(
+    name: str, resolved: ResolvedProvider, document: dict[str, Any], c: ProblemCollector
+) -> None:
+    """A problem at ``[name] kind`` for each table its provider needs that the case lacks
+    (unless the provider's own check has already reported at that key)."""
+    for table in type(resolved.instance).needs_tables:
+        node: Any = document
+        for part in table.split("."):
+            node = node.get(part) if isinstance(node, dict) else None
+        already = any(p.section == name and p.key == "kind" for p in c.problems)
+        if node is None and not already:
+            c.add(
+                f"{_a(resolved.kind)} '{resolved.kind}' [{name}] needs a [{table}] table",
+                (name,),
+                ("kind",),
+                f"add a [{table}] table or remove [{name}]",
+            )
+
+
 def _typical_section(s: SectionSettings, mass_ratio: float) -> TypicalSection:
     flap = None
     if s.flap is not None:
@@ -329,6 +351,9 @@ def _resolve_provider(
     if not isinstance(kind, str):
         c.add(f"expected a kind name, got {show(kind)}", (name,), ("kind",))
         return None
+    refused = registry.refusal(name, kind)
+    if refused is not None:  # a plugin failure, not the user's mistake: exit code 3
+        raise PluginError(refused)
     try:
         registration = registry.get(name, kind)
     except KeyError:
@@ -353,7 +378,9 @@ def _resolve_provider(
     return ResolvedProvider(name, kind, registration.plugin, registration.version, instance)
 
 
-def _resolve_simulations(document: dict[str, Any], c: ProblemCollector) -> list[Any]:
+def _resolve_simulations(
+    document: dict[str, Any], c: ProblemCollector, registry: Registry
+) -> list[Any]:
     entries = document.get("simulation", [])
     if not isinstance(entries, list):
         c.add(
@@ -388,21 +415,21 @@ def _resolve_simulations(document: dict[str, Any], c: ProblemCollector) -> list[
                 "observer = true but the case has no [observer]",
                 ("simulation", index),
                 ("observer",),
-                'add an [observer] table (e.g. kind = "kalman") or set observer = false',
+                _add_table(registry, "observer", parenthesised=True) + " or set observer = false",
             )
     if out and "controller" not in document:
         c.add(
             "a [[simulation]] needs a controller",
             ("simulation", 0),
             (),
-            'add a [controller] table, e.g. kind = "lqr"',
+            _add_table(registry, "controller"),
         )
     if out and "actuator" not in document:
         c.add(
             "a [[simulation]] needs an actuator",
             ("simulation", 0),
             (),
-            'add an [actuator] table, e.g. kind = "flap"',
+            _add_table(registry, "actuator"),
         )
     return out
 

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import typing
 
-from aeroscale.case.schema import CORE_TABLES, PROVIDER_TABLES, nested_tables
+from aeroscale.case.schema import CORE_TABLES, nested_tables
 from aeroscale.registry import Registry
+from aeroscale.sections import TABLE_SECTIONS, Section, named_in
 from aeroscale.settings import Settings, describe_settings
 
 INTRO = """\
@@ -168,14 +169,10 @@ def reference_markdown(registry: Registry) -> str:
             lines += _table(member)
     lines += _plausibility()
     lines += ["## Provider tables", ""]
-    for section, (required, default_kind) in PROVIDER_TABLES.items():
+    for table in TABLE_SECTIONS:
+        section = table.name
         kinds = [r for r in registry.registrations() if r.provider.section == section]
-        note = (
-            "required"
-            if required
-            else (f'optional, default kind "{default_kind}"' if default_kind else "optional")
-        )
-        lines += [f"### `[{section}]` ({note})", ""]
+        lines += [f"### `[{section}]` ({_table_note(table)})", ""]
         if not kinds:
             lines += ["No built-in kind yet.", ""]
         for registration in kinds:
@@ -187,14 +184,28 @@ def reference_markdown(registry: Registry) -> str:
                 "",
             ]
             lines += _table(provider.Settings)
-        if section == "scaling":
-            lines += _presets(registry)
+        for auxiliary in named_in(section):
+            lines += _presets(registry, auxiliary)
     return "\n".join(lines).rstrip() + "\n"
 
 
-def _presets(registry: Registry) -> list[str]:
-    """The ``preset = ...`` choices of ``[scaling]`` (providers of ``scaling-preset``)."""
-    presets = [r for r in registry.registrations() if r.provider.section == "scaling-preset"]
+def _table_note(table: Section) -> str:
+    """What the heading of a provider table says of it: required, default kind, needs."""
+    if table.required:
+        note = "required"
+    elif table.default_kind:
+        note = f'optional, default kind "{table.default_kind}"'
+    else:
+        note = "optional"
+    if table.requires:
+        note += "; needs " + " and ".join(f"[{name}]" for name in table.requires)
+    return note
+
+
+def _presets(registry: Registry, auxiliary: Section) -> list[str]:
+    """The ``preset = ...`` choices of ``[scaling]`` (the providers of ``scaling-preset``,
+    the auxiliary section its table names)."""
+    presets = [r for r in registry.registrations() if r.provider.section == auxiliary.name]
     lines = [
         "A `[scaling]` table belongs in a case that `extends` the full-scale case: every "
         "dimensional input of its bases is scaled before the file's own tables apply, so "

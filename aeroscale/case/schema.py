@@ -1,8 +1,8 @@
 """The core tables of a case file, each setting declared once.
 
-Provider tables (``[aerodynamics]``, ``[approximation]``, ``[actuator]``, ``[controller]``,
-``[observer]``, ``[scaling]``) hold ``kind`` plus the provider's own settings and are validated
-by the provider's :class:`~aeroscale.settings.Settings` model.
+Provider tables (one per section of the table of sections, :mod:`aeroscale.sections`: e.g.
+``[aerodynamics]``, ``[actuator]``) hold ``kind`` plus the provider's own settings and are
+validated by the provider's :class:`~aeroscale.settings.Settings` model.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from typing import Any, Literal
 from pydantic import field_validator, model_validator
 
 from aeroscale.errors import show
+from aeroscale.sections import TABLE_SECTIONS
 from aeroscale.settings import Settings, setting
 from aeroscale.study.settings import StudySettings
 
@@ -255,14 +256,10 @@ CORE_TABLES: dict[str, tuple[type[Settings], bool]] = {
 #: Optional core tables that stay out of the resolved case when a file has none.
 ON_REQUEST_TABLES = ("study",)
 
-#: Provider tables: name → (required, default kind).
+#: Provider tables: name → (required, default kind), in resolution order (from the table of
+#: sections, :mod:`aeroscale.sections`).
 PROVIDER_TABLES: dict[str, tuple[bool, str | None]] = {
-    "aerodynamics": (True, None),
-    "approximation": (False, "roger"),
-    "actuator": (False, None),
-    "controller": (False, None),
-    "observer": (False, None),
-    "scaling": (False, None),
+    s.name: (s.required, s.default_kind) for s in TABLE_SECTIONS
 }
 
 ARRAY_TABLES = ("simulation",)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from aeroscale.errors import EXIT_OK, EXIT_PLUGIN
 from aeroscale.plugins import default_registry
-from aeroscale.providers import provider_sections
+from aeroscale.sections import provider_sections
 
 
 def plugins_command() -> int:

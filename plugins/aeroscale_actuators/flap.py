@@ -48,6 +48,7 @@ class FlapActuator(ActuatorProvider):
     kind: ClassVar[str] = "flap"
     summary: ClassVar[str] = "Trailing-edge flap: hinge-moment input, saturating limits"
     Settings: ClassVar[type[Settings]] = FlapSettings
+    needs_tables: ClassVar[tuple[str, ...]] = ("section.flap",)
 
     settings: FlapSettings
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
+
+import numpy as np
 
 import aeroscale
 from aeroscale.providers import AerodynamicsProvider, Provider
@@ -11,6 +13,10 @@ from aeroscale.providers import AerodynamicsProvider, Provider
 class ImpostorTheodorsen(AerodynamicsProvider):
     kind: ClassVar[str] = "theodorsen"
     summary: ClassVar[str] = "A second claim on 'theodorsen' (test fixture)"
+
+    def loads(self, reduced_frequencies: Any, mach: float, geometry: Any) -> Any:
+        n = geometry.dof
+        return np.zeros((np.size(reduced_frequencies), n, n), dtype=complex)
 
 
 @aeroscale.hookimpl

@@ -11,16 +11,16 @@ from __future__ import annotations
 import json
 import math
 import shutil
-from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Callable, Mapping
+from contextlib import AbstractContextManager as ContextManager
 from pathlib import Path
 from typing import Any
 
 from aeroscale.case.model import Case
 from aeroscale.case.render import render_resolved
-from aeroscale.errors import PluginError, UsageError
+from aeroscale.errors import UsageError
 from aeroscale.folder import check_output_folder, install, real_folder, staging_folder
-from aeroscale.providers import RecorderProvider
+from aeroscale.providers import Provider, RecorderProvider, provider_call
 from aeroscale.results import Results
 
 
@@ -61,21 +61,24 @@ def _json_writer(document: Any) -> Callable[[Path], object]:
     return lambda path: path.write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
 
 
-@contextmanager
-def recorder_call(kind: str) -> Iterator[None]:
+#: How a recorder's failure tells the user to go on without it.
+NO_RECORD_HINT = "run with --no-record to skip the recording"
+
+
+def recorder_call(recorder: Provider, name: str | None = None) -> ContextManager[None]:
     """Report whatever a recorder raises as that plugin's failure (exit code 3)."""
-    try:
-        yield
-    except Exception as exc:
-        raise PluginError(
-            f"recorder '{kind}' failed: {type(exc).__name__}: {exc}"
-            " (run with --no-record to skip the recording)"
-        ) from exc
+    return provider_call(
+        recorder,
+        name=name or f"recorder '{recorder.kind}'",
+        refusals=(),
+        passes=(),
+        hint=NO_RECORD_HINT,
+    )
 
 
 def _recorder_writer(recorder: RecorderProvider, results: Any) -> Callable[[Path], object]:
     def write(path: Path) -> None:
-        with recorder_call(recorder.kind):
+        with recorder_call(recorder):
             recorder.record(results, path)
 
     return write

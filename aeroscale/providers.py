@@ -89,24 +89,49 @@ class Provider(abc.ABC):
 
 
 @contextmanager
-def provider_call(provider: Provider | type[Provider]) -> Iterator[None]:
+def provider_call(
+    provider: Provider | type[Provider],
+    *,
+    name: str | None = None,
+    refusals: tuple[type[Exception], ...] = (ValueError,),
+    passes: tuple[type[Exception], ...] = (AeroscaleError,),
+    hint: str | None = None,
+) -> Iterator[None]:
     """Turn a provider's unexpected exception into an error that names it.
 
-    Every call from aeroscale into a provider object goes through this. A ``ValueError`` is
-    the provider refusing an input it cannot serve (e.g. a lattice larger than its limit): an
-    analysis error with the provider's own message. Anything else is a plugin failure (exit
-    code 3). aeroscale's own errors pass through unchanged.
+    Every call from aeroscale into a provider object (or class) goes through this.
+
+    Parameters
+    ----------
+    provider : Provider or its class
+        Named in the message as ``[section] kind`` unless ``name`` is given.
+    name : str, optional
+        How the message names the provider, e.g. ``"recorder 'rerun'"``.
+    refusals : tuple of exception types
+        The provider refusing an input it cannot serve (default ``ValueError``, e.g. a lattice
+        larger than its limit): an analysis error (exit code 1) with its own message. An output
+        sink passes ``()``: whatever it raises is its failure.
+    passes : tuple of exception types
+        Raised on unchanged: by default aeroscale's own errors; a recorder passes ``()`` (its
+        every failure is its own), a scaling preset its ``ScalingError`` (the user's input
+        refused).
+    hint : str, optional
+        Added to a plugin failure's message, e.g. how to skip the provider.
+
+    Anything else is a plugin failure (exit code 3).
     """
-    section = getattr(provider, "section", "?")
-    name = f"[{section}] {getattr(provider, 'kind', type(provider).__name__)}"
+    if name is None:
+        section = getattr(provider, "section", "?")
+        name = f"[{section}] {getattr(provider, 'kind', type(provider).__name__)}"
     try:
         yield
-    except AeroscaleError:
+    except passes:
         raise
-    except ValueError as exc:
+    except refusals as exc:
         raise AnalysisError(f"{name}: {exc}", "check that table's settings") from exc
     except Exception as exc:
-        raise PluginError(f"{name} failed: {type(exc).__name__}: {exc}") from exc
+        tail = f" ({hint})" if hint else ""
+        raise PluginError(f"{name} failed: {type(exc).__name__}: {exc}{tail}") from exc
 
 
 @dataclass(frozen=True)
@@ -195,7 +220,8 @@ def state_count(context: CaseContext) -> int | None:
     approximation = context.providers.get("approximation")
     if not isinstance(approximation, ApproximationProvider):
         return None
-    lags = approximation.lag_states(context.section.dof)
+    with provider_call(approximation):
+        lags = approximation.lag_states(context.section.dof)
     return None if lags is None else 2 * context.section.dof + lags
 
 

@@ -66,7 +66,8 @@ class Aeroelastic:
 
     def rfa(self, mach: float) -> RationalApproximation:
         if mach not in self._rfa:
-            k = self.approximation.reduced_frequencies()
+            with provider_call(self.approximation):
+                k = self.approximation.reduced_frequencies()
             loads = self.loads(mach)(k)
             with provider_call(self.approximation):
                 self._rfa[mach] = self.approximation.fit(k, loads)

@@ -30,7 +30,7 @@ from aeroscale.case.schema import (
 )
 from aeroscale.errors import CaseError, PluginError, did_you_mean
 from aeroscale.model.section import FlapProperties, Scales, TypicalSection
-from aeroscale.providers import CaseContext, Provider
+from aeroscale.providers import CaseContext, Provider, provider_call
 from aeroscale.registry import Registry
 from aeroscale.sections import SECTIONS
 from aeroscale.settings import Settings
@@ -198,7 +198,9 @@ def _resolve(
             providers={k: v.instance for k, v in providers.items()},
         )
         for name, resolved in providers.items():
-            for problem in resolved.instance.check(context):
+            with provider_call(resolved.instance):
+                checked = resolved.instance.check(context)
+            for problem in checked:
                 tbl = tuple(problem.section.split(".")) if problem.section else (name,)
                 c.add(problem.message, tbl, (problem.key,) if problem.key else (), problem.hint)
     for needs in providers:
@@ -374,7 +376,8 @@ def _resolve_provider(
     settings = c.validate(provider_cls.Settings, data, (name,))
     if settings is None:
         return None
-    instance: Provider = provider_cls(settings)
+    with provider_call(provider_cls):
+        instance: Provider = provider_cls(settings)
     return ResolvedProvider(name, kind, registration.plugin, registration.version, instance)
 
 

@@ -21,6 +21,7 @@ from typing import Any, Literal
 
 from aeroscale.case.schema import FlowSettings, SectionSettings, StabilitySettings
 from aeroscale.model.section import Scales, TypicalSection
+from aeroscale.providers import provider_call
 from aeroscale.resources import (
     MAX_MEMORY_BYTES,
     MAX_MODEL_STATES,
@@ -499,7 +500,8 @@ def _rfa_grid(f: Facts) -> list[Finding]:
     approximation = f.providers.get("approximation")
     if approximation is None:
         return []
-    grid = approximation.reduced_frequencies()
+    with provider_call(approximation):
+        grid = approximation.reduced_frequencies()
     k_top = float(max(grid)) if len(grid) else 0.0
     needed = _lowest_structural_frequency(f) / f.stability.speeds[1]
     has_key = hasattr(getattr(approximation, "settings", None), "max_reduced_frequency")
@@ -518,7 +520,8 @@ def _lag_range(f: Facts) -> list[Finding]:
     lags = getattr(getattr(approximation, "settings", None), "lags", None)
     if approximation is None or not isinstance(lags, list) or not lags:
         return []
-    grid = approximation.reduced_frequencies()
+    with provider_call(approximation):
+        grid = approximation.reduced_frequencies()
     k_top = float(max(grid)) if len(grid) else 0.0
     outside = [g for g in lags if not 1e-3 * k_top <= g <= 100.0 * k_top]
     return _one(

@@ -131,7 +131,7 @@ def _recording(recorder: Any, sim: Any) -> Any:
     }
 
     def write(path: Path) -> None:
-        with recorder_call(recorder.kind):
+        with recorder_call(recorder):
             recorder.record_similarity(
                 f"similarity: {sim.model} vs {sim.full}", sim.histories, documents, path
             )

@@ -13,12 +13,13 @@ with another value is an error.
 
 from __future__ import annotations
 
+from contextlib import AbstractContextManager as ContextManager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 from pydantic import field_validator
 
-from aeroscale.providers import ScalingPresetProvider, ScalingProvider
+from aeroscale.providers import ScalingPresetProvider, ScalingProvider, provider_call
 from aeroscale.scaling.rules import (
     Factors,
     Rule,
@@ -146,7 +147,6 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
     PluginError
         If the preset is claimed by two plugins, or fails in an unexpected way.
     """
-    from aeroscale.errors import PluginError
 
     request = ScalingRequest(
         _factor(settings.length),
@@ -166,18 +166,21 @@ def scaling_rule(settings: SimilaritySettings, reference: Scales, registry: Regi
             key="preset",
             hint=registry.unknown_kind_hint(PRESET_SECTION, settings.preset),
         ) from None
-    preset = registration.provider()
+
+    def calling() -> ContextManager[None]:
+        return provider_call(
+            registration.provider,
+            name=f"preset '{settings.preset}' of plugin '{registration.plugin}'",
+            refusals=(),
+            passes=(ScalingError,),
+        )
+
+    with calling():
+        preset = registration.provider()
     if not getattr(preset, "uses_gas", False):
         _no_gas(settings.gas, f"preset '{settings.preset}'")
-    try:
+    with calling():
         return preset.rule(request)  # type: ignore[attr-defined]
-    except ScalingError:
-        raise
-    except Exception as exc:
-        raise PluginError(
-            f"preset '{settings.preset}' of plugin '{registration.plugin}' failed: "
-            f"{type(exc).__name__}: {exc}"
-        ) from exc
 
 
 def _no_gas(gas: str | None, what: str) -> None:

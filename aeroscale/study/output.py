@@ -22,7 +22,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from aeroscale.errors import PluginError, UsageError
+from aeroscale.errors import UsageError
 from aeroscale.folder import check_output_folder, read_manifest, real_folder, write_manifest
 from aeroscale.providers import RecorderProvider
 from aeroscale.study.plan import StudyPlan
@@ -91,10 +91,7 @@ def write_study(
 
 
 def _record(recorder: RecorderProvider, data: Any, path: Path) -> None:
-    try:
+    from aeroscale.output import recorder_call  # as write_folder: imported when writing
+
+    with recorder_call(recorder, f"recorder '{recorder.kind}', drawing the study,"):
         recorder.record_study(data, path)
-    except Exception as exc:
-        raise PluginError(
-            f"recorder '{recorder.kind}' failed to draw the study: "
-            f"{type(exc).__name__}: {exc} (run with --no-record to skip the recording)"
-        ) from exc

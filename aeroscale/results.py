@@ -1,4 +1,4 @@
-"""Result dataclasses (plain data) and the JSON results document (DESIGN.md §6).
+"""Result dataclasses (plain data) and the JSON results document (docs/architecture.md §5).
 
 Numerics fill these; the terminal summary, ``results.json``, the Rerun recording and figures
 consume them afterwards.
@@ -143,7 +143,7 @@ class OpenLoop:
 
     def crossings_json(self, scales: Scales) -> list[dict[str, Any]]:
         """``open_loop.crossings``: every crossing with speed, frequency, Mach, mode and
-        direction (DESIGN.md §6)."""
+        direction (docs/architecture.md §5)."""
         out = []
         for c in self.crossings:
             flight = scales.mach(c.speed)
@@ -199,7 +199,7 @@ class Results:
     section: TypicalSection | None = None
 
     def to_json(self) -> dict[str, Any]:
-        """The results document of DESIGN.md §6 (plain JSON types only)."""
+        """The results document of docs/architecture.md §5 (plain JSON types only)."""
         ol = self.open_loop
         return _clean(
             {

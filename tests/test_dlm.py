@@ -1,7 +1,7 @@
 """Tests of the ``dlm`` aerodynamics provider (2-D doublet lattice on Possio's kernel).
 
-Conventions (DESIGN.md §4): q = {ξ = h/b down, α nose up about x = a, β trailing edge down about
-x = c}; loads {−C_l, 2C_m, 2C_h}; harmonic e^{iωt}, k = ωb/V.
+Conventions (docs/theory.md §1): q = {ξ = h/b down, α nose up about x = a, β trailing edge
+down about x = c}; loads {−C_l, 2C_m, 2C_h}; harmonic e^{iωt}, k = ωb/V.
 
 Accuracy measure used throughout (``entry_error``): for each entry,
 |Q_ij − R_ij| / max(|R_ij|, 0.01 · max_l |R_il|). That is a per-entry relative error, with a

@@ -49,7 +49,8 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "aeroscale-example-plugin"
 FIXTURES = Path(__file__).resolve().parent / "plugin_fixtures"
 
-#: What a kind must look like (DESIGN.md §4): lowercase words joined by single hyphens.
+#: What a kind must look like (docs/architecture.md §4): lowercase words joined by single
+#: hyphens.
 KIND = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
 
 #: The built-ins a minimal case needs.

@@ -341,7 +341,7 @@ def test_similarity_time_histories_from_the_recording(tmp_path, capsys):
 
 
 def test_crossings_are_shown_when_the_document_has_them(runs, tmp_path, capsys):
-    """``open_loop.crossings`` (DESIGN.md §6, second round): a table, and circles on V-g."""
+    """``open_loop.crossings`` (docs/architecture.md §5): a table, and circles on V-g."""
     folder = tmp_path / "crossings"
     shutil.copytree(runs["incompressible"], folder)
     document = json.loads((folder / "results.json").read_text())

@@ -1,7 +1,7 @@
 """Tests of the ``theodorsen`` aerodynamics provider (Theodorsen 1935, NACA Report 496).
 
-Conventions (DESIGN.md §4): q = {ξ = h/b down, α nose up about x = a, β trailing edge down about
-x = c}; loads {−C_l, 2C_m, 2C_h}; harmonic e^{iωt}, k = ωb/V.
+Conventions (docs/theory.md §1): q = {ξ = h/b down, α nose up about x = a, β trailing edge
+down about x = c}; loads {−C_l, 2C_m, 2C_h}; harmonic e^{iωt}, k = ωb/V.
 
 The strongest check here is an independent solution of the unsteady thin-airfoil integral
 equation (bound vortex sheet plus convected wake, Galerkin in the Glauert basis) that knows

@@ -40,7 +40,7 @@ class RunInput:
     ----------
     folder : Path or None
     document : dict
-        The results document (DESIGN.md §6).
+        The results document (docs/architecture.md §5).
     resolved_text : str or None
         The resolved case file.
     results : Results or None
@@ -172,7 +172,7 @@ def load_study(folder: Path) -> tuple[list[str], list[dict[str, str]]]:
 
 
 def load_similarity(folder: Path) -> dict[str, Any]:
-    """The similarity document (DESIGN.md §6)."""
+    """The similarity document (docs/architecture.md §5)."""
     path = folder / SIMILARITY_JSON
     document = read_json(path)
     if not isinstance(document, dict) or not ({"groups", "outputs"} & document.keys()):

@@ -7,9 +7,9 @@ matrix carries M, L, T and I (current, for the piezoelectric actuator's voltage)
 any other base dimension (temperature, amount of substance, ...) cannot be scaled by the
 rules of :mod:`aeroscale.scaling.rules` and is an error naming the key.
 
-Besides the settings, three reference quantities the case implies are listed (DESIGN.md §6
-``scales``): the density ρ and speed of sound a (also when an atmosphere gives them) and the
-mass per unit span m = μπρb².
+Besides the settings, three reference quantities the case implies are listed (the results
+document's ``scales``, docs/architecture.md §5): the density ρ and speed of sound a (also when
+an atmosphere gives them) and the mass per unit span m = μπρb².
 
 No I/O here.
 """

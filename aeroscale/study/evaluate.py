@@ -1,7 +1,7 @@
 """One variant's analysis as a row of named numbers (runs in a worker; no I/O).
 
-Column names (documented in ``docs/studies.md``), all from the results document of DESIGN.md
-§6:
+Column names (documented in ``docs/studies.md``), all from the results document of
+docs/architecture.md §5:
 
 * ``flutter_speed`` (V̄_F), ``flutter_frequency_ratio`` (ω_F/ω_α), ``flutter_mach``,
   ``flutter_speed_si`` (m/s), ``divergence_speed`` (V̄_D), ``divergence_mach`` — empty when not
@@ -118,7 +118,7 @@ def evaluate(case: Case) -> Outcome:
 
 
 def row_outputs(document: dict[str, Any]) -> dict[str, Value]:
-    """The study columns of one results document (DESIGN.md §6)."""
+    """The study columns of one results document (docs/architecture.md §5)."""
     open_loop = document["open_loop"]
     flutter = open_loop.get("flutter") or {}
     divergence = open_loop.get("divergence") or {}

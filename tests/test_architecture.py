@@ -68,3 +68,17 @@ def test_results_section_names_every_key_of_the_shipped_results() -> None:
 
 def test_readme_links_the_architecture() -> None:
     assert "(docs/architecture.md)" in (ROOT / "README.md").read_text(encoding="utf-8")
+
+
+def test_plugin_guide_lists_every_section() -> None:
+    """docs/plugins.md §6 has a row for every section of the table of sections."""
+    from aeroscale.sections import SECTIONS
+
+    guide = (ROOT / "docs" / "plugins.md").read_text(encoding="utf-8")
+    contract = guide[guide.index("## 6. The contract of each section") :]
+    rows = {
+        line.split("|")[1].strip().strip("`")
+        for line in contract.splitlines()
+        if line.startswith("| `")
+    }
+    assert set(SECTIONS) <= rows, sorted(set(SECTIONS) - rows)

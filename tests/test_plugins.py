@@ -350,6 +350,46 @@ def test_reference_aerodynamics_is_the_declared_one_not_a_kind_name() -> None:
     assert getattr(reference_aerodynamics(builtins), "kind", None) == "theodorsen"
 
 
+def _without_flap(text: str) -> str:
+    start = text.index("[section.flap]")
+    return text[:start] + text[text.index("[flow]") :]
+
+
+def test_loader_asks_the_sections_and_providers_what_they_need() -> None:
+    """The requirements come from the table of sections (a controller needs an actuator) and
+    from the provider class (the flap actuator needs [section.flap]), never from a kind
+    named in the loader; the hint's example kind is an installed one."""
+    registry = build_registry(
+        builtins=(*THEODORSEN_AND_ROGER, "aeroscale_actuators.flap", "aeroscale_control.lqr"),
+        entry_points=False,
+    )
+    base = CASE_TEMPLATE.format(kind="theodorsen")
+    with pytest.raises(CaseError) as info:
+        load_case_text(base + '\n[controller]\nkind = "lqr"\n', "x.toml", registry=registry)
+    (problem,) = info.value.problems
+    assert (problem.section, problem.key) == ("controller", "kind")
+    assert "a [controller] needs an [actuator]" in problem.message
+    assert problem.hint == 'add an [actuator] table, e.g. kind = "flap"'
+
+    actuator = (
+        '\n[actuator]\nkind = "flap"\nmax_deflection = "4 deg"\nmax_rate = "90 deg/s"\n'
+        "max_hinge_moment = 80.0\n"
+    )
+    # With another problem in the file the flap's own check does not run (it needs a valid
+    # case), and the declared need is still reported, together with the other problem.
+    text = _without_flap(base).replace('method = "p"', 'method = "q"') + actuator
+    with pytest.raises(CaseError) as info:
+        load_case_text(text, "y.toml", registry=registry)
+    messages = [(p.section, p.key, p.message) for p in info.value.problems]
+    assert ("actuator", "kind", "a 'flap' [actuator] needs a [section.flap] table") in messages
+    assert any(section == "stability" for section, _, _ in messages)
+    # Alone, the provider's own check says it, once.
+    with pytest.raises(CaseError) as info:
+        load_case_text(_without_flap(base) + actuator, "z.toml", registry=registry)
+    (problem,) = info.value.problems
+    assert problem.message == "a 'flap' actuator needs a section with a flap"
+
+
 def test_build_registry_names_a_missing_builtin_and_keeps_the_rest() -> None:
     registry = build_registry(
         builtins=("aeroscale_no_such_plugin", "aeroscale_aero.theodorsen"), entry_points=False

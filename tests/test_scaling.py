@@ -735,7 +735,7 @@ def test_any_factors_keep_every_group(pzt_case, log_b, log_v, log_rho) -> None:
     """Plausible factors (length and density 10^±1.5, velocity 10^-0.75 to 10^0.7): the
     derived document keeps every modelled group to round-off (a few ulps per factor: 1e-13
     relative) and its inferred factors are the ones given."""
-    from aeroscale.scaling.derive import resolve_document
+    from aeroscale.case.load import resolve_document
 
     factors = Factors(10**log_b, 10**log_v, 10**log_rho)
     model = resolve_document(scaled_document(pzt_case, factors).document)

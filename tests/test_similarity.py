@@ -506,7 +506,8 @@ def _stop_outputs() -> dict[str, sim.Output]:
 
 
 def _exact_similarity(length: float, velocity: float, density: float) -> None:
-    from aeroscale.scaling.derive import resolve_document, scaled_document
+    from aeroscale.case.load import resolve_document
+    from aeroscale.scaling.derive import scaled_document
 
     full_case = load_case(STOP)
     model_case = resolve_document(

@@ -99,7 +99,16 @@ def case_transforms(registry: Registry | None = None) -> tuple[Transform, ...]:
     the file's own (:mod:`aeroscale.scaling.transform`)."""
     from aeroscale.scaling.transform import scaling_transform
 
-    return (scaling_transform(_registry(registry)),)
+    return (scaling_transform(_registry(registry), _resolve),)
+
+
+def resolve_document(document: dict[str, Any], registry: Registry | None = None) -> Case:
+    """Validate a settings document, e.g. a scaled model's (no file: problems are located by
+    table and key)."""
+    composition = Composition(document, {}, ("<scaled case>",))
+    return _resolve(
+        composition, ProblemCollector.for_composition(composition), _registry(registry), None
+    )
 
 
 def validate_composition(

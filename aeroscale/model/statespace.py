@@ -19,8 +19,8 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
+from aeroscale.contracts import RationalApproximation
 from aeroscale.model.section import TypicalSection
-from aeroscale.providers import RationalApproximation
 
 Matrix = NDArray[np.float64]
 

@@ -32,7 +32,6 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     from aeroscale.case.model import Case
-    from aeroscale.registry import Registry
 
 DAMPING_CHOICES = ("kept", "eq26")
 DAMPING_KEY = "section.damping_ratio"
@@ -61,18 +60,18 @@ class ScaledDocument:
 
 
 def scaled_document(
-    full: Case | dict[str, Any],
+    full: Case,
     factors: Factors | Rule,
     *,
     damping: str = "kept",
-    registry: Registry | None = None,
 ) -> ScaledDocument:
     """The resolved settings of the model of ``full``.
 
     Parameters
     ----------
-    full : Case or dict
-        The full-scale case, or its settings document (validated here).
+    full : Case
+        The full-scale case (a settings document is validated into one by
+        :func:`aeroscale.case.load.resolve_document`).
     factors : Factors or Rule
         Reference factors (every group kept) or a preset's rule.
     damping : {"kept", "eq26"}
@@ -84,12 +83,10 @@ def scaled_document(
         For an unknown ``damping``.
     ScalingError
         If a scaled value overflows to infinity or underflows to zero.
-    CaseError
-        If ``full`` is a document that does not validate.
     """
     if damping not in DAMPING_CHOICES:
         raise ValueError(f"damping must be one of {', '.join(DAMPING_CHOICES)}, got {damping!r}")
-    case = full if not isinstance(full, dict) else resolve_document(full, registry)
+    case = full
     rule: Rule = SimilarityRule(factors) if isinstance(factors, Factors) else factors
     case_quantities(case)  # a unit the rules cannot carry is a CaseError naming its plugin
     document = copy.deepcopy(case.settings)
@@ -130,20 +127,6 @@ def _check_range(key: str, full: float, model: float, factor: float, unit: str) 
     )
 
 
-def resolve_document(document: dict[str, Any], registry: Registry | None = None) -> Case:
-    """Validate a settings document (no file: problems are located by table and key)."""
-    from aeroscale.case.compose import Composition
-    from aeroscale.case.load import _resolve
-    from aeroscale.case.problems import ProblemCollector
-
-    if registry is None:
-        from aeroscale.plugins import default_registry
-
-        registry = default_registry()
-    composition = Composition(document, {}, ("<scaled case>",))
-    return _resolve(composition, ProblemCollector.for_composition(composition), registry, None)
-
-
 def scaled_case_text(
     full_path: Path,
     factors: Factors | Rule,
@@ -154,7 +137,7 @@ def scaled_case_text(
     name: str,
     description: str = "",
     damping: str = "kept",
-    full: Case | None = None,
+    full: Case,
 ) -> str:
     """The readable case file of a model: ``extends`` the full-scale file, a ``[scaling]``
     table, and each scaled value with its factor in a comment.
@@ -175,13 +158,9 @@ def scaled_case_text(
         The model's ``[case]``.
     damping : str
         As in :func:`scaled_document`.
-    full : Case, optional
-        The loaded full-scale case (loaded from ``full_path`` when omitted).
+    full : Case
+        The loaded full-scale case.
     """
-    if full is None:
-        from aeroscale.case.load import load_case
-
-        full = load_case(full_path)
     scaled = scaled_document(full, factors, damping=damping)
     import json
     import os
@@ -235,7 +214,6 @@ __all__ = [
     "DAMPING_CHOICES",
     "ScaledDocument",
     "ScaledValue",
-    "resolve_document",
     "scaled_case_text",
     "scaled_document",
 ]

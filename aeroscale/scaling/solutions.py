@@ -199,9 +199,10 @@ def run_series(
 ) -> Series:
     """``aeroscale similarity FULL --series --length ... --preset ...``: derive each model
     with prong 1's rules (``scaled_document``), run it, and fit the log-log slopes."""
+    from aeroscale.case.load import resolve_document
     from aeroscale.errors import UsageError
     from aeroscale.plugins import default_registry
-    from aeroscale.scaling.derive import resolve_document, scaled_document
+    from aeroscale.scaling.derive import scaled_document
     from aeroscale.scaling.ledger import compare, infer_factors
     from aeroscale.scaling.rules import ScalingError
     from aeroscale.scaling.settings import SimilaritySettings, scaling_rule

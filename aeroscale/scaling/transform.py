@@ -14,37 +14,47 @@ The flow is given by its (scaled) density and speed of sound once scaled, replac
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from aeroscale.errors import CaseError, Problem
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from aeroscale.case.compose import Composition, Layer, Transform
+    from aeroscale.case.model import Case
+    from aeroscale.case.problems import ProblemCollector
     from aeroscale.registry import Registry
     from aeroscale.scaling.rules import ScalingError
 
 SCALING = "scaling"
 
 
-def scaling_transform(registry: Registry) -> Transform:
-    """The pipeline step for ``[scaling]`` with the provider registry ``registry``."""
+#: How the loader validates a composition into a case (``aeroscale.case.load``'s, passed in
+#: by the loader, which uses this module: so this module does not import the loader).
+Resolve = Callable[["Composition", "ProblemCollector", "Registry", "Path | None"], "Case"]
+
+
+def scaling_transform(registry: Registry, resolve: Resolve) -> Transform:
+    """The pipeline step for ``[scaling]`` with the provider registry ``registry``; the bases
+    are validated into the full-scale case with ``resolve``."""
 
     def transform(composition: Composition, layer: Layer) -> Composition:
         table = layer.document.get(SCALING)
         if table is None:
             return composition
-        return apply_scaling(composition, layer, table, registry)
+        return apply_scaling(composition, layer, table, registry, resolve)
 
     return transform
 
 
 def apply_scaling(
-    composition: Composition, layer: Layer, table: Any, registry: Registry
+    composition: Composition, layer: Layer, table: Any, registry: Registry, resolve: Resolve
 ) -> Composition:
     """``composition`` (the bases of ``layer``) with every dimensional input scaled by the
     rule of ``layer``'s ``[scaling]`` table."""
     from aeroscale.case.compose import Composition, Origin, locate
-    from aeroscale.case.load import _resolve
     from aeroscale.case.problems import ProblemCollector
     from aeroscale.scaling.derive import scaled_document
     from aeroscale.scaling.rules import ScalingError
@@ -72,7 +82,7 @@ def apply_scaling(
     base = {k: v for k, v in composition.document.items() if k != SCALING}
     base.setdefault("schema", layer.document.get("schema"))
     base_composition = Composition(base, composition.origins, composition.chain)
-    full = _resolve(
+    full = resolve(
         base_composition,
         ProblemCollector.for_composition(base_composition),
         registry,

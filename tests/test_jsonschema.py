@@ -45,3 +45,17 @@ def test_every_ready_case_is_valid(validator, path):
 )
 def test_derived_files_are_partial_whole_files_are_not(validator, text, valid):
     assert validator.is_valid(tomllib.loads(text)) is valid
+
+
+def test_provider_tables_are_the_table_of_sections(registry):
+    """Each case-file section of aeroscale.sections is a property (one alternative per
+    installed kind) and exactly the required ones are required of a whole file."""
+    from aeroscale.sections import TABLE_SECTIONS
+
+    schema = case_json_schema(registry)
+    whole = schema["$defs"]["case-file"]
+    for section in TABLE_SECTIONS:
+        kinds = registry.kinds(section.name)
+        alternatives = whole["properties"].get(section.name, {}).get("oneOf", [])
+        assert len(alternatives) == len(kinds), section.name
+        assert (section.name in whole["required"]) == section.required, section.name

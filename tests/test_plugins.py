@@ -521,7 +521,7 @@ def test_builtin_providers_have_the_documented_shape(builtin_registry: Registry)
 
 
 def test_every_case_section_has_at_least_one_builtin(builtin_registry: Registry) -> None:
-    for section in ("aerodynamics", "approximation", "actuator", "controller", "observer"):
+    for section in (s.name for s in SECTIONS.values() if s.role == "table"):
         assert builtin_registry.kinds(section), f"no built-in [{section}] provider"
 
 

@@ -32,6 +32,7 @@ from aeroscale.errors import CaseError, PluginError, did_you_mean
 from aeroscale.model.section import FlapProperties, Scales, TypicalSection
 from aeroscale.providers import CaseContext, Provider, provider_call
 from aeroscale.registry import Registry
+from aeroscale.scaling.transform import scaling_transform, unapplied_scaling
 from aeroscale.sections import SECTIONS
 from aeroscale.settings import Settings
 
@@ -97,8 +98,6 @@ def case_transforms(registry: Registry | None = None) -> tuple[Transform, ...]:
     """The loader's steps run before each derived file's tables merge (the ``transforms`` of
     :func:`aeroscale.case.compose.compose`): ``[scaling]``, whose scaled values come before
     the file's own (:mod:`aeroscale.scaling.transform`)."""
-    from aeroscale.scaling.transform import scaling_transform
-
     return (scaling_transform(_registry(registry), _resolve),)
 
 
@@ -123,8 +122,6 @@ def validate_composition(
         composition = compose_layers(layers, modifiers, case_transforms(registry))
         case = validate_composition(composition, registry, path)
     """
-    from aeroscale.scaling.transform import unapplied_scaling
-
     registry = _registry(registry)
     collector = ProblemCollector.for_composition(composition)
     for key, message, hint in unapplied_scaling(composition):

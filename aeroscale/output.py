@@ -65,7 +65,9 @@ def _json_writer(document: Any) -> Callable[[Path], object]:
 NO_RECORD_HINT = "run with --no-record to skip the recording"
 
 
-def recorder_call(recorder: Provider, name: str | None = None) -> ContextManager[None]:
+def recorder_call(
+    recorder: Provider | type[Provider], name: str | None = None
+) -> ContextManager[None]:
     """Report whatever a recorder raises as that plugin's failure (exit code 3)."""
     return provider_call(
         recorder,

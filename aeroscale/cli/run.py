@@ -15,7 +15,7 @@ from aeroscale.cli.cases import expand_cases, modifiers, output_folders
 from aeroscale.engine import run
 from aeroscale.errors import CaseError
 from aeroscale.folder import output_lock
-from aeroscale.output import summary, write_outputs
+from aeroscale.output import recorder_call, summary, write_outputs
 from aeroscale.plugins import default_registry
 from aeroscale.providers import RecorderProvider
 
@@ -95,7 +95,8 @@ def _run_into(
         assert issubclass(provider, RecorderProvider)
         wanted = (record and provider.default_enabled) or (figures and kind == FIGURES)
         if wanted:
-            recorder = provider()
+            with recorder_call(provider):
+                recorder = provider()
             assert isinstance(recorder, RecorderProvider)
             recorders.append(recorder)
     written = write_outputs(case, results, folder, recorders)

@@ -114,7 +114,10 @@ def _rerun_recorder() -> Any:
         provider = default_registry().get("recorder", "rerun").provider
     except (KeyError, AeroscaleError):
         return None
-    recorder = provider()
+    from aeroscale.output import recorder_call
+
+    with recorder_call(provider):
+        recorder = provider()
     return recorder if hasattr(recorder, "record_similarity") else None
 
 

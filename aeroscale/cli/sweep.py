@@ -108,6 +108,7 @@ def sweep_command(
 
 
 def _recorders(registry: Any, record: bool, figures: bool) -> list[Any]:
+    from aeroscale.output import recorder_call
     from aeroscale.providers import RecorderProvider
 
     out = []
@@ -116,5 +117,6 @@ def _recorders(registry: Any, record: bool, figures: bool) -> list[Any]:
         if not (issubclass(provider, RecorderProvider) and provider.records_studies):
             continue
         if (record and provider.default_enabled) or (figures and kind == "figures"):
-            out.append(provider())
+            with recorder_call(provider):
+                out.append(provider())
     return out

@@ -30,8 +30,10 @@ from aeroscale.case.schema import (
 )
 from aeroscale.errors import CaseError, PluginError, did_you_mean
 from aeroscale.model.section import FlapProperties, Scales, TypicalSection
-from aeroscale.providers import CaseContext, Provider
+from aeroscale.providers import CaseContext, Provider, provider_call
 from aeroscale.registry import Registry
+from aeroscale.scaling.transform import scaling_transform, unapplied_scaling
+from aeroscale.sections import SECTIONS
 from aeroscale.settings import Settings
 
 
@@ -96,9 +98,16 @@ def case_transforms(registry: Registry | None = None) -> tuple[Transform, ...]:
     """The loader's steps run before each derived file's tables merge (the ``transforms`` of
     :func:`aeroscale.case.compose.compose`): ``[scaling]``, whose scaled values come before
     the file's own (:mod:`aeroscale.scaling.transform`)."""
-    from aeroscale.scaling.transform import scaling_transform
+    return (scaling_transform(_registry(registry), _resolve),)
 
-    return (scaling_transform(_registry(registry)),)
+
+def resolve_document(document: dict[str, Any], registry: Registry | None = None) -> Case:
+    """Validate a settings document, e.g. a scaled model's (no file: problems are located by
+    table and key)."""
+    composition = Composition(document, {}, ("<scaled case>",))
+    return _resolve(
+        composition, ProblemCollector.for_composition(composition), _registry(registry), None
+    )
 
 
 def validate_composition(
@@ -113,8 +122,6 @@ def validate_composition(
         composition = compose_layers(layers, modifiers, case_transforms(registry))
         case = validate_composition(composition, registry, path)
     """
-    from aeroscale.scaling.transform import unapplied_scaling
-
     registry = _registry(registry)
     collector = ProblemCollector.for_composition(composition)
     for key, message, hint in unapplied_scaling(composition):
@@ -157,7 +164,7 @@ def _resolve(
         if resolved is not None:
             providers[name] = resolved
 
-    simulations = _resolve_simulations(document, c)
+    simulations = _resolve_simulations(document, c, registry)
 
     section_settings = cast(SectionSettings | None, core["section"])
     flow = cast(FlowSettings | None, core["flow"])
@@ -197,30 +204,23 @@ def _resolve(
             providers={k: v.instance for k, v in providers.items()},
         )
         for name, resolved in providers.items():
-            for problem in resolved.instance.check(context):
+            with provider_call(resolved.instance):
+                checked = resolved.instance.check(context)
+            for problem in checked:
                 tbl = tuple(problem.section.split(".")) if problem.section else (name,)
                 c.add(problem.message, tbl, (problem.key,) if problem.key else (), problem.hint)
-    for needs, needed, example in (
-        ("controller", "actuator", "flap"),
-        ("observer", "controller", "lqr"),
-    ):
-        if needs in providers and needed not in document:
-            c.add(
-                f"{_a(needs)} [{needs}] needs {_a(needed)} [{needed}]",
-                (needs,),
-                ("kind",),
-                f'add {_a(needed)} [{needed}] table, e.g. kind = "{example}"',
-            )
-    if "actuator" in providers and section is not None and section.flap is None:
-        kind = providers["actuator"].kind
-        already = any(p.section == "actuator" and p.key == "kind" for p in c.problems)
-        if kind == "flap" and not already:  # the flap provider's own check may have said so
-            c.add(
-                "a flap actuator needs a flap",
-                ("actuator",),
-                ("kind",),
-                "add a [section.flap] table or remove [actuator]",
-            )
+    for needs in providers:
+        for needed in SECTIONS[needs].requires:
+            if needed not in document:
+                c.add(
+                    f"{_a(needs)} [{needs}] needs {_a(needed)} [{needed}]",
+                    (needs,),
+                    ("kind",),
+                    _add_table(registry, needed),
+                )
+    if section_settings is not None:
+        for name, resolved in providers.items():
+            _needed_tables(name, resolved, document, c)
 
     stability = cast(StabilitySettings, core["stability"])
     notes = plausibility.review(
@@ -276,6 +276,36 @@ def _a(word: str) -> str:
     return "an" if word[0] in "aeiou" else "a"
 
 
+def _add_table(registry: Registry, section: str, parenthesised: bool = False) -> str:
+    """``add a [section] table, e.g. kind = "..."``, with the section's default kind or its
+    first installed one (the core names no kind of its own)."""
+    kinds = registry.kinds(section)
+    example = SECTIONS[section].default_kind or (kinds[0] if kinds else None)
+    text = f"add {_a(section)} [{section}] table"
+    if example is None:
+        return text
+    return text + (f' (e.g. kind = "{example}")' if parenthesised else f', e.g. kind = "{example}"')
+
+
+def _needed_tables(
+    name: str, resolved: ResolvedProvider, document: dict[str, Any], c: ProblemCollector
+) -> None:
+    """A problem at ``[name] kind`` for each table its provider needs that the case lacks
+    (unless the provider's own check has already reported at that key)."""
+    for table in type(resolved.instance).needs_tables:
+        node: Any = document
+        for part in table.split("."):
+            node = node.get(part) if isinstance(node, dict) else None
+        already = any(p.section == name and p.key == "kind" for p in c.problems)
+        if node is None and not already:
+            c.add(
+                f"{_a(resolved.kind)} '{resolved.kind}' [{name}] needs a [{table}] table",
+                (name,),
+                ("kind",),
+                f"add a [{table}] table or remove [{name}]",
+            )
+
+
 def _typical_section(s: SectionSettings, mass_ratio: float) -> TypicalSection:
     flap = None
     if s.flap is not None:
@@ -329,6 +359,9 @@ def _resolve_provider(
     if not isinstance(kind, str):
         c.add(f"expected a kind name, got {show(kind)}", (name,), ("kind",))
         return None
+    refused = registry.refusal(name, kind)
+    if refused is not None:  # a plugin failure, not the user's mistake: exit code 3
+        raise PluginError(refused)
     try:
         registration = registry.get(name, kind)
     except KeyError:
@@ -349,11 +382,14 @@ def _resolve_provider(
     settings = c.validate(provider_cls.Settings, data, (name,))
     if settings is None:
         return None
-    instance: Provider = provider_cls(settings)
+    with provider_call(provider_cls):
+        instance: Provider = provider_cls(settings)
     return ResolvedProvider(name, kind, registration.plugin, registration.version, instance)
 
 
-def _resolve_simulations(document: dict[str, Any], c: ProblemCollector) -> list[Any]:
+def _resolve_simulations(
+    document: dict[str, Any], c: ProblemCollector, registry: Registry
+) -> list[Any]:
     entries = document.get("simulation", [])
     if not isinstance(entries, list):
         c.add(
@@ -388,21 +424,21 @@ def _resolve_simulations(document: dict[str, Any], c: ProblemCollector) -> list[
                 "observer = true but the case has no [observer]",
                 ("simulation", index),
                 ("observer",),
-                'add an [observer] table (e.g. kind = "kalman") or set observer = false',
+                _add_table(registry, "observer", parenthesised=True) + " or set observer = false",
             )
     if out and "controller" not in document:
         c.add(
             "a [[simulation]] needs a controller",
             ("simulation", 0),
             (),
-            'add a [controller] table, e.g. kind = "lqr"',
+            _add_table(registry, "controller"),
         )
     if out and "actuator" not in document:
         c.add(
             "a [[simulation]] needs an actuator",
             ("simulation", 0),
             (),
-            'add an [actuator] table, e.g. kind = "flap"',
+            _add_table(registry, "actuator"),
         )
     return out
 

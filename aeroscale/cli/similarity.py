@@ -114,7 +114,10 @@ def _rerun_recorder() -> Any:
         provider = default_registry().get("recorder", "rerun").provider
     except (KeyError, AeroscaleError):
         return None
-    recorder = provider()
+    from aeroscale.output import recorder_call
+
+    with recorder_call(provider):
+        recorder = provider()
     return recorder if hasattr(recorder, "record_similarity") else None
 
 
@@ -131,7 +134,7 @@ def _recording(recorder: Any, sim: Any) -> Any:
     }
 
     def write(path: Path) -> None:
-        with recorder_call(recorder.kind):
+        with recorder_call(recorder):
             recorder.record_similarity(
                 f"similarity: {sim.model} vs {sim.full}", sim.histories, documents, path
             )

@@ -666,7 +666,9 @@ def closed_loop(
     actuator = case.provider("actuator")
     if controller is None or actuator is None:
         return [], [], [], []
-    from aeroscale.model.simulation import closed_loop_eigenvalues, run_simulation
+    from aeroscale.analysis.plant import actuated_plant, design_gain
+    from aeroscale.analysis.simulate import run_simulation
+    from aeroscale.model.discrete import closed_loop_eigenvalues
     from aeroscale.providers import ActuatorProvider, ControllerProvider, ObserverProvider
 
     assert isinstance(controller, ControllerProvider) and isinstance(actuator, ActuatorProvider)
@@ -681,7 +683,7 @@ def closed_loop(
     flutter_speed = ol.flutter.speed
     mach = ol.locus_mach
     model = system.model(mach)
-    b = model.input_matrix(actuator.force_directions(model.dof))
+    b = actuated_plant(model, ol.locus.speeds[0], actuator, case.scales).b_u
     notes: list[str] = []
     if ol.method != "p":
         # The plant is the RFA state space; its own neutral point is the p-method V̄_F.
@@ -700,9 +702,7 @@ def closed_loop(
         return (mach if mach_dependent else flight, mach if mach_dependent else None, flight)
 
     def gain_at(speed: float) -> Any:
-        design = controller.design_speed or speed
-        with provider_call(controller):
-            return np.atleast_2d(controller.design(model.system_matrix(design), b))
+        return design_gain(model, speed, actuator, controller, case.scales)
 
     ratios = sorted({r for sim in case.simulations for r in sim.speed_ratios} or {1.0})
     rows = []

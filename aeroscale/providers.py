@@ -9,6 +9,7 @@ they never print, write files or log.
 
 from __future__ import annotations
 
+import abc
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -17,10 +18,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from aeroscale import settings as _settings
+from aeroscale.contracts import ActuatorLimits, FeedbackLaw, Plant, StateEstimator
 
 if TYPE_CHECKING:
     from aeroscale.errors import Problem
-    from aeroscale.model.section import AeroGeometry, TypicalSection
+    from aeroscale.model.section import AeroGeometry, Scales, TypicalSection
 
 ComplexArray = NDArray[np.complex128]
 FloatArray = NDArray[np.float64]
@@ -210,20 +212,18 @@ def state_count(context: CaseContext) -> int | None:
 
 
 class ActuatorProvider(Provider):
-    """How the control enters the equations, its limits, and what it costs.
+    """How the control inputs enter the equations, their limits, and what they cost.
 
-    The control input u is a nondimensional generalized force (for a flap: the external hinge
-    moment H̄ = H/(m b² ω_α²) of Eq. 16, acting along e_β). The time simulation enforces the
-    limits returned by :meth:`limits` with the saturation model documented in
-    :mod:`aeroscale.model.simulation` (hinge-moment clip, then deflection and rate stops).
+    Each control input u_j is a nondimensional generalized force (for a flap: the external
+    hinge moment H̄ = H/(m b² ω_α²) of Eq. 16, acting along e_β). The time loop
+    (:mod:`aeroscale.model.timeloop`) enforces the limits of each input returned by
+    :meth:`limits`: a magnitude clip for every input, and the deflection and rate stops of the
+    surface an input moves (:meth:`surfaces`). docs/plugins.md shows a minimal actuator.
     """
 
     section: ClassVar[str] = "actuator"
 
-    if TYPE_CHECKING:  # names used in the signatures below only
-        from aeroscale.model.section import Scales
-        from aeroscale.model.simulation import ActuatorLimits
-
+    @abc.abstractmethod
     def force_directions(self, dof: int) -> FloatArray:
         """Generalized-force directions of the inputs on {ξ, α, β}.
 
@@ -237,16 +237,24 @@ class ActuatorProvider(Provider):
         ndarray, shape (n, n_inputs)
             Column j is the load of unit input j (e.g. e_β for a hinge moment).
         """
-        raise NotImplementedError
 
-    def flap_index(self, dof: int) -> int:
-        """Index of the controlled surface's rotation in q (its rate is at ``dof + index``)."""
-        raise NotImplementedError
+    @abc.abstractmethod
+    def surfaces(self, dof: int) -> Sequence[int | None]:
+        """Per input, the index in q of the surface it moves (its rate is at ``dof + index``),
+        or ``None`` for an input that moves no surface of its own (only its magnitude is then
+        limited). At most one input of a plant may move a surface."""
 
-    def limits(self, scales: Scales) -> ActuatorLimits:
-        """Deflection, rate and hinge-moment limits, nondimensional (rad, rad per t̄, H̄)."""
-        raise NotImplementedError
+    @abc.abstractmethod
+    def limits(self, scales: Scales) -> Sequence[ActuatorLimits]:
+        """Per input: deflection, rate and magnitude limits, nondimensional (rad, rad per t̄,
+        H̄); ``math.inf`` for a limit that does not apply."""
 
+    def input_names(self, dof: int) -> Sequence[str]:
+        """A name per input, e.g. ``"flap.hinge_moment"`` (default: ``"<kind>.input_<j>"``)."""
+        count = np.asarray(self.force_directions(dof)).reshape(dof, -1).shape[1]
+        return tuple(f"{self.kind}.input_{j + 1}" for j in range(count))
+
+    @abc.abstractmethod
     def power(
         self,
         hinge_moment: FloatArray,
@@ -260,15 +268,14 @@ class ActuatorProvider(Provider):
         Parameters
         ----------
         hinge_moment : ndarray, shape (nt,)
-            Actuator moment H̄.
+            The actuator's (primary) input, e.g. the hinge moment H̄.
         deflection : ndarray, shape (nt,)
-            β, rad.
+            β, rad, of the surface it moves (zeros when it moves none).
         rate : ndarray, shape (nt,)
             β' = dβ/dt̄.
         section : TypicalSection
         scales : Scales
         """
-        raise NotImplementedError
 
     def metrics(
         self, deflection: FloatArray, rate: FloatArray, section: TypicalSection, scales: Scales
@@ -278,9 +285,12 @@ class ActuatorProvider(Provider):
 
 
 class ControllerProvider(Provider):
-    """A feedback law designed on the aeroelastic state space.
+    """A feedback law designed on the named plant.
 
-    The law is full-state feedback u = −K x (or u = −K x̂ with an observer).
+    :meth:`design` receives a :class:`~aeroscale.contracts.Plant` (A, the control inputs B_u,
+    their names, limits and surfaces) and returns a
+    :class:`~aeroscale.contracts.StaticGain` (u = −K x, or −K x̂ with an observer) or a
+    :class:`~aeroscale.contracts.SteppedLaw` stepped by the time loop each sample.
     """
 
     section: ClassVar[str] = "controller"
@@ -290,22 +300,9 @@ class ControllerProvider(Provider):
         """V̄ at which to design, or ``None`` to design at each simulated speed."""
         return None
 
-    def design(self, a: FloatArray, b: FloatArray) -> FloatArray:
-        """The feedback gain.
-
-        Parameters
-        ----------
-        a : ndarray, shape (n_states, n_states)
-            A(V̄) of Eq. (7).
-        b : ndarray, shape (n_states, n_inputs)
-            B of Eq. (9).
-
-        Returns
-        -------
-        ndarray, shape (n_inputs, n_states)
-            K of u = −K x.
-        """
-        raise NotImplementedError
+    @abc.abstractmethod
+    def design(self, plant: Plant) -> FeedbackLaw:
+        """The feedback law for ``plant`` (its ``speed`` is the design speed)."""
 
 
 class ObserverProvider(Provider):
@@ -313,48 +310,41 @@ class ObserverProvider(Provider):
 
     section: ClassVar[str] = "observer"
 
-    if TYPE_CHECKING:  # names used in the signatures below only
-        from aeroscale.model.simulation import StateEstimator
-
     @property
     def design_speed(self) -> float | None:
         """V̄ of the observer's model, or ``None`` for the simulated speed (a perfect model)."""
         return None
 
+    @abc.abstractmethod
     def output_matrix(self, dof: int, n_states: int) -> FloatArray:
-        """Measurement matrix C of y = C x, shape (n_outputs, n_states)."""
-        raise NotImplementedError
+        """Measurement matrix C of y = C x, shape (n_outputs, n_states); the engine puts it in
+        the plant the observer is then given (``plant.c``)."""
 
-    def design(self, a: FloatArray, c: FloatArray) -> FloatArray:
-        """Continuous steady-state observer gain L of x̂' = A x̂ + B u + L (y − C x̂).
+    @abc.abstractmethod
+    def design(self, plant: Plant) -> FloatArray:
+        """Continuous steady-state observer gain L of x̂' = A x̂ + B u + L (y − C x̂), with
+        A, B and C those of ``plant`` (C its measured outputs).
 
         Returns
         -------
         ndarray, shape (n_states, n_outputs)
         """
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def estimator(
-        self,
-        a: FloatArray,
-        b: FloatArray,
-        c: FloatArray,
-        time_step: float,
-        initial_state: FloatArray,
+        self, plant: Plant, time_step: float, initial_state: FloatArray
     ) -> StateEstimator:
         """A discrete estimator for a time loop sampled every ``time_step`` (t̄).
 
         Parameters
         ----------
-        a, b, c : ndarray
-            The observer's model: A (n_states, n_states), B (n_states, n_inputs),
-            C (n_outputs, n_states).
+        plant : Plant
+            The observer's model: A, B_u and the measured outputs C.
         time_step : float
             Sampling interval Δt̄; the model is discretised exactly (zero-order hold).
         initial_state : ndarray, shape (n_states,)
             The true initial state (used only if the observer is told it knows it).
         """
-        raise NotImplementedError
 
 
 class ScalingProvider(Provider):

@@ -63,7 +63,7 @@ def model_states(dof: int, providers: dict[str, Any]) -> int:
 def simulation_estimate(settings: Any, states: int) -> SimulationEstimate:
     """Upper-bound Δt̄ is the given time_step or the default; the auto step may be smaller, so
     the count is a lower bound there and is checked again before the loop allocates."""
-    from aeroscale.model.simulation import DEFAULT_TIME_STEP
+    from aeroscale.model.discrete import DEFAULT_TIME_STEP
 
     dt = settings.time_step if settings.time_step is not None else DEFAULT_TIME_STEP
     steps = settings.duration / dt if dt > 0 else math.inf  # inf for duration = 1e308

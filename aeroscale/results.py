@@ -11,12 +11,20 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
+from aeroscale.contracts import DOF_NAMES, ActuatorLimits, ComplexArray, FloatArray
 from aeroscale.model.section import Scales, TypicalSection
 from aeroscale.model.stability import DivergencePoint, FlutterPoint, RootLocus
+from aeroscale.model.timeloop import (
+    SAT_DEFLECTION,
+    SAT_HINGE,
+    SAT_IMPULSE,
+    SAT_RATE,
+    SAT_STOP,
+    TimeResponse,
+)
 from aeroscale.providers import RationalApproximation
-
-DOF_NAMES = ("plunge", "pitch", "flap")
 
 
 @dataclass(frozen=True)
@@ -165,6 +173,248 @@ class OpenLoop:
 
 
 @dataclass(frozen=True)
+class SimulationResult:
+    """One simulated response and its metrics. Arrays have N samples; nondimensional unless
+    named ``_si``.
+
+    Attributes
+    ----------
+    name : str
+    speed : float
+        V̄.
+    speed_ratio : float or None
+        V̄ / V̄_F.
+    mach : float
+        M = V/a at this speed.
+    response : TimeResponse
+        Time, states, estimates, command, moments and saturation codes.
+    power : ndarray, shape (N,)
+        Actuation power P̄ of the actuator's model (flap: H̄ β'; pzt: Eq. 21).
+    hinge_power : ndarray, shape (N,)
+        H̄ β' (Eq. 17's integrand, the flap power).
+    power_coefficient : ndarray, shape (N,)
+        C_P = P̄ πμ / (2 V̄²).
+    t1, t2 : float, float or None
+        Averaging window of Eq. (17).
+    average_power : float
+        P̄_av (negative power neglected), per m b² ω_α³.
+    average_hinge_power : float
+        The same for H̄ β'.
+    aerodynamic_hinge_moment : ndarray, shape (N,)
+        H̄_a = 2(V̄²/πμ) C_h, the air's moment on the flap (Eq. 16).
+    average_aerodynamic_power : float
+        Eq. (17) with C_P = C_h β' (the paper's definition, which leaves out the work done on
+        the flap's own spring and inertia), per m b² ω_α³.
+    scales : Scales
+    closed_loop : ndarray, complex
+        Eigenvalues of A − BK at this speed (linear, unsaturated), ω_α units.
+    observer_poles : ndarray, complex, or None
+        Eigenvalues of A − LC of the continuous observer (Eq. 15), when one is in the loop.
+    dof : int
+        Structural degrees of freedom n_q.
+    input_names, limits, surfaces : tuple
+        Per control input (see the attribute comments).
+    extra : dict
+        Actuator-specific results (e.g. PZT strain and voltage).
+    """
+
+    name: str
+    speed: float
+    speed_ratio: float | None
+    mach: float
+    mass_ratio: float
+    response: TimeResponse
+    power: FloatArray
+    hinge_power: FloatArray
+    power_coefficient: FloatArray
+    t1: float
+    t2: float | None
+    average_power: float
+    average_hinge_power: float
+    aerodynamic_hinge_moment: FloatArray
+    average_aerodynamic_power: float
+    scales: Scales
+    closed_loop: ComplexArray
+    observer_poles: ComplexArray | None
+    dof: int
+    #: Per control input: its name, its limits (nondimensional) and the index in q of the
+    #: surface it moves (``None``: none), as the plant the loop ran on said.
+    input_names: tuple[str, ...]
+    limits: tuple[ActuatorLimits, ...]
+    surfaces: tuple[int | None, ...]
+    extra: dict[str, float | bool | None] = field(default_factory=dict)
+    #: t̄ at which a forcing disturbance (a gust) ends; ``None`` for initial conditions.
+    forced_until: float | None = None
+    #: t̄ at which the response left the finite range and its record was cut (see
+    #: :func:`finite_part`); ``None`` when it did not.
+    overflow_at: float | None = None
+
+    # -- convenience views -------------------------------------------------------------------
+    @property
+    def time(self) -> FloatArray:
+        return self.response.time
+
+    @property
+    def plunge(self) -> FloatArray:
+        return self.response.states[:, 0]
+
+    @property
+    def pitch(self) -> FloatArray:
+        return self.response.states[:, 1]
+
+    @property
+    def primary_input(self) -> int:
+        """The input the scalar results describe: the surface-moving one, else the first."""
+        moving = [j for j, s in enumerate(self.surfaces) if s is not None]
+        return moving[0] if moving else 0
+
+    @property
+    def surface_index(self) -> int | None:
+        """Index in q of the surface the primary input moves (``None``: it moves none)."""
+        return self.surfaces[self.primary_input] if self.surfaces else None
+
+    @property
+    def flap(self) -> FloatArray:
+        """Deflection β of the moved surface (zeros when no input moves one), shape (N,)."""
+        index = self.surface_index
+        if index is None:
+            return np.zeros_like(self.response.time)
+        return self.response.states[:, index]
+
+    @property
+    def flap_rate(self) -> FloatArray:
+        index = self.surface_index
+        if index is None:
+            return np.zeros_like(self.response.time)
+        return self.response.states[:, self.dof + index]
+
+    @property
+    def hinge_moment(self) -> FloatArray:
+        """The primary input's actuator moment H̄ (Eq. 16), shape (N,)."""
+        return self.response.actuator_moment[:, self.primary_input]
+
+    @property
+    def stop_moment(self) -> FloatArray:
+        """The primary input's stop reaction, shape (N,)."""
+        return self.response.stop_moment[:, self.primary_input]
+
+    @property
+    def saturation(self) -> NDArray[np.int8]:
+        """Saturation bits of any input per sample (OR over the inputs), shape (N,)."""
+        return np.bitwise_or.reduce(self.response.saturation, axis=1)
+
+    @property
+    def saturated(self) -> bool:
+        return bool(np.any(self.saturation[:-1] != 0))
+
+    @property
+    def time_saturated(self) -> float:
+        """t̄ spent with any limit active."""
+        return float(np.count_nonzero(self.saturation[:-1]) * self.response.time_step)
+
+    def time_at(self, code: int) -> float:
+        """t̄ spent with the limit of saturation bit ``code`` active."""
+        sat = self.saturation[:-1]
+        return float(np.count_nonzero(sat & code) * self.response.time_step)
+
+    @property
+    def decayed(self) -> bool:
+        return self.t2 is not None
+
+    @property
+    def outcome(self) -> str:
+        """ "decayed" (|α| fell below 10% of its peak and stayed there), "diverged" (the last
+        tenth's amplitude exceeds twice the first quarter's), "sustained", or "forced" (the
+        disturbance still acts in the last tenth of the record, so decay cannot be judged)."""
+        if self.decayed:
+            return "decayed"
+        if self.overflow_at is not None:
+            return "diverged"
+        duration = float(self.time[-1])
+        if self.forced_until is not None and self.forced_until > 0.9 * duration:
+            return "forced"
+        mag = np.abs(self.pitch)
+        first = float(np.max(mag[: max(1, len(mag) // 4)]))
+        last = float(np.max(mag[-max(1, len(mag) // 10) :]))
+        return "diverged" if last > 2.0 * first else "sustained"
+
+    @property
+    def average_power_coefficient(self) -> float:
+        """C̄_P = P̄_av πμ / (2 V̄²)."""
+        return self.average_power * math.pi * self.mass_ratio / (2.0 * self.speed**2)
+
+    def to_json(self) -> dict[str, Any]:
+        """Plain JSON-ready dict (SI per unit span where dimensional)."""
+        s = self.scales
+        moment = np.abs(self.hinge_moment)
+        tail = max(1, len(self.time) // 10)
+        doc: dict[str, Any] = {
+            "name": self.name,
+            "speed": self.speed,
+            "speed_ratio": self.speed_ratio,
+            "mach": self.mach,
+            "speed_si": s.speed(self.speed),
+            "peak_plunge": float(np.max(np.abs(self.plunge))),
+            "peak_plunge_m": float(np.max(np.abs(self.plunge))) * s.semichord,
+            "peak_pitch": float(np.max(np.abs(self.pitch))),
+            "peak_flap": float(np.max(np.abs(self.flap))),
+            "peak_flap_rate": float(np.max(np.abs(self.flap_rate))) * s.pitch_frequency,
+            "peak_flap_rate_nondim": float(np.max(np.abs(self.flap_rate))),
+            "peak_hinge_moment": float(np.max(moment)) * s.moment_per_span,
+            "peak_hinge_moment_nondim": float(np.max(moment)),
+            "peak_stop_moment": float(np.max(np.abs(self.stop_moment))) * s.moment_per_span,
+            "average_power": self.average_power * s.power_per_span,
+            "average_power_nondim": self.average_power,
+            "average_power_coefficient": self.average_power_coefficient,
+            "average_hinge_power": self.average_hinge_power * s.power_per_span,
+            "peak_aerodynamic_hinge_moment": float(np.max(np.abs(self.aerodynamic_hinge_moment)))
+            * s.moment_per_span,
+            "average_aerodynamic_power": self.average_aerodynamic_power * s.power_per_span,
+            "average_aerodynamic_power_coefficient": self.average_aerodynamic_power
+            * math.pi
+            * self.mass_ratio
+            / (2.0 * self.speed**2),
+            "peak_power": float(np.max(self.power)) * s.power_per_span,
+            "t1": self.t1,
+            "t2": self.t2,
+            "t2_s": None if self.t2 is None else self.t2 / s.pitch_frequency,
+            "decayed": self.decayed,
+            "outcome": self.outcome,
+            "final_pitch_amplitude": float(np.max(np.abs(self.pitch[-tail:]))),
+            "saturated": self.saturated,
+            "time_saturated": self.time_saturated,
+            "time_at_hinge_moment_limit": self.time_at(SAT_HINGE),
+            "time_at_deflection_limit": self.time_at(SAT_DEFLECTION),
+            "time_at_rate_limit": self.time_at(SAT_RATE),
+            "stop_engaged": bool(np.any(self.saturation & (SAT_STOP | SAT_IMPULSE))),
+            "closed_loop_max_real_part": float(np.max(self.closed_loop.real)),
+            "observer": self.response.estimates is not None,
+            "observer_max_real_part": None
+            if self.observer_poles is None
+            else float(np.max(self.observer_poles.real)),
+            "time_step": self.response.time_step,
+            "duration": float(self.time[-1]),
+            "inputs": list(self.input_names),
+        }
+        if self.outcome in ("diverged", "forced"):
+            # A linear model far outside its range: the averaging window means nothing.
+            for key in (
+                "average_power",
+                "average_power_nondim",
+                "average_power_coefficient",
+                "average_hinge_power",
+                "average_aerodynamic_power",
+                "average_aerodynamic_power_coefficient",
+            ):
+                doc[key] = None
+        if self.response.estimates is not None:
+            err = self.response.estimates - self.response.states
+            doc["final_estimate_error"] = float(np.max(np.abs(err[-tail:])))
+        doc.update(self.extra)
+        return doc
+
+
+@dataclass(frozen=True)
 class Results:
     """Everything a run produced.
 
@@ -192,7 +442,7 @@ class Results:
     open_loop: OpenLoop
     closed_loop: list[dict[str, Any]] = field(default_factory=list)
     closed_loop_loci: list[RootLocus] = field(default_factory=list)
-    simulations: list[Any] = field(default_factory=list)
+    simulations: list[SimulationResult] = field(default_factory=list)
     extras: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     #: The nondimensional section (names the modes of the figures); ``None`` if unknown.
@@ -217,9 +467,7 @@ class Results:
                     "rfa_fit_error": _rfa_error(ol),
                 },
                 "closed_loop": self.closed_loop,
-                "simulations": [
-                    s.to_json() if hasattr(s, "to_json") else s for s in self.simulations
-                ],
+                "simulations": [s.to_json() for s in self.simulations],
                 "scales": {
                     "semichord": self.scales.semichord,
                     "pitch_frequency": self.scales.pitch_frequency,

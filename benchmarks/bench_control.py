@@ -23,15 +23,14 @@ from aeroscale_actuators.flap import FlapActuator, FlapSettings
 from aeroscale_control.lqr import LqrController
 from aeroscale_estimation.kalman import KalmanObserver, KalmanSettings
 
+from aeroscale.analysis.simulate import run_simulation
+from aeroscale.case.simulation import SimulationSettings
+from aeroscale.contracts import ActuatorLimits
 from aeroscale.model.riccati import potter_care
-from aeroscale.model.simulation import (
-    SAT_DEFLECTION,
-    ActuatorLimits,
-    SimulationSettings,
-    run_simulation,
-    simulate,
-)
+from aeroscale.model.timeloop import SAT_DEFLECTION
 from tests._control_plant import PAPER_SCALES, flutter_speed, paper_model
+from tests._timeloop import loop as simulate
+from tests._timeloop import plant_of
 
 
 def timed(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
@@ -56,7 +55,7 @@ def main() -> None:
     a = model.system_matrix(speed)
     b = model.input_matrix(np.array([[0.0], [0.0], [1.0]]))
     ctl = LqrController()
-    gain = ctl.design(a, b)
+    gain = ctl.gain(a, b)
     act = FlapActuator(
         FlapSettings(
             max_deflection="4 deg",
@@ -64,7 +63,7 @@ def main() -> None:
             max_hinge_moment="729.3 lbf*in/in",
         )
     )
-    limits = act.limits(PAPER_SCALES)
+    (limits,) = act.limits(PAPER_SCALES)
     x0 = np.zeros(model.n_states)
     x0[1] = np.radians(0.9)  # case II: saturates
     sim = SimulationSettings(
@@ -113,7 +112,9 @@ def main() -> None:
 
     def loop_with(observer: KalmanObserver) -> Callable[[], object]:
         def run() -> object:
-            est = observer.estimator(a, b, c, 0.04, x0)
+            est = observer.estimator(
+                plant_of(a, b, flap_index=2, rate_index=5, limits=None, output_matrix=c), 0.04, x0
+            )
             return simulate(
                 a,
                 b,
@@ -134,7 +135,7 @@ def main() -> None:
     import scipy.linalg
 
     rows = [
-        ("LQR design, Potter (LqrController.design), 18 states", lambda: ctl.design(a, b), 5e-3),
+        ("LQR design, Potter (LqrController.design), 18 states", lambda: ctl.gain(a, b), 5e-3),
         ("  potter_care alone", lambda: potter_care(a, b, np.eye(18), 100.0), None),
         (
             "  reference: scipy solve_continuous_are",

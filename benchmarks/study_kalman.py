@@ -25,7 +25,8 @@ from aeroscale_actuators.flap import FlapActuator, FlapSettings
 from aeroscale_control.lqr import LqrController
 from aeroscale_estimation.kalman import KalmanObserver, KalmanSettings
 
-from aeroscale.model.simulation import SimulationSettings, run_simulation
+from aeroscale.analysis.simulate import run_simulation
+from aeroscale.case.simulation import SimulationSettings
 from aeroscale.model.statespace import AeroelasticModel
 from tests._control_plant import PAPER_SCALES, PAPER_SECTION, flutter_speed, paper_model
 

@@ -69,7 +69,7 @@ def test_wrong_unit_is_a_validation_error() -> None:
 
 def test_nondimensional_limits() -> None:
     act = FlapActuator(FlapSettings(**PAPER_LIMITS))  # type: ignore[arg-type]
-    lim = act.limits(PAPER_SCALES)
+    (lim,) = act.limits(PAPER_SCALES)
     assert lim.deflection == pytest.approx(math.radians(4.0), rel=1e-12)
     assert lim.rate == pytest.approx(math.radians(90.0) / 110.0, rel=1e-12)
     assert lim.hinge_moment == pytest.approx(729.3 * LBF / _mass_moment_scale(), rel=1e-9)
@@ -79,7 +79,8 @@ def test_nondimensional_limits() -> None:
 def test_flap_input_map_and_power() -> None:
     act = FlapActuator(FlapSettings(**PAPER_LIMITS))  # type: ignore[arg-type]
     assert np.array_equal(act.force_directions(3), [[0.0], [0.0], [1.0]])
-    assert act.flap_index(3) == 2
+    assert tuple(act.surfaces(3)) == (2,)
+    assert tuple(act.input_names(3)) == ("flap.hinge_moment",)
     h = np.array([0.1, -0.2, 0.3])
     rate = np.array([2.0, 1.0, -1.0])
     assert np.allclose(

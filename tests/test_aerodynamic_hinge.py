@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from aeroscale.analysis.simulate import run_simulation
 from aeroscale.case.load import load_case
 from aeroscale.engine import aeroelastic_system, open_loop
-from aeroscale.model.simulation import run_simulation
 from tests.conftest import CASES
 
 
@@ -38,7 +38,7 @@ def test_equals_the_rfa_load_vector(response):
     n, rfa = model.dof, model.rfa
     x = result.response.states
     b = model.input_matrix(np.array([[0.0], [0.0], [1.0]]))
-    rates = x @ model.system_matrix(speed).T + np.outer(result.response.actuator_moment, b[:, 0])
+    rates = x @ model.system_matrix(speed).T + np.outer(result.hinge_moment, b[:, 0])
     loads = (
         x[:, :n] @ rfa.c0.T
         + x[:, n : 2 * n] @ rfa.c1.T / speed
@@ -69,7 +69,7 @@ def test_paper_power_is_the_aerodynamic_hinge_power(response):
 
 @pytest.mark.parametrize(("length", "outcome"), [(20.0, "decayed"), (2000.0, "forced")])
 def test_a_gust_still_blowing_at_the_end_is_forced_not_diverged(length, outcome):
-    from aeroscale.model.simulation import SimulationSettings
+    from aeroscale.case.simulation import SimulationSettings
 
     case = load_case(CASES / "presente2001" / "full_scale_control.toml")
     system = aeroelastic_system(case)

@@ -11,12 +11,15 @@ from aeroscale_estimation import kalman
 from aeroscale_estimation.kalman import KalmanObserver, KalmanSettings
 from pydantic import ValidationError
 
+from aeroscale.analysis.simulate import run_simulation
+from aeroscale.case.simulation import SimulationSettings
 from aeroscale.errors import AnalysisError, CaseError
 from aeroscale.model.section import TypicalSection
-from aeroscale.model.simulation import SimulationSettings, run_simulation, simulate
 from aeroscale.model.statespace import AeroelasticModel
 from aeroscale.providers import CaseContext, ObserverProvider
 from tests._control_plant import PAPER_SCALES, PAPER_SECTION, flutter_speed, paper_model
+from tests._timeloop import loop as simulate
+from tests._timeloop import plant_of
 
 E_BETA = np.array([[0.0], [0.0], [1.0]])
 
@@ -89,7 +92,7 @@ def test_gain_is_eq_15_and_matches_scipy(plant: tuple[AeroelasticModel, float]) 
         KalmanSettings(process_noise=1e-2, measurement_noise=0.5, process_noise_floor=0.0)
     )
     c = obs.output_matrix(3, 18)
-    gain = obs.design(a, c)
+    gain = obs.gain(a, c)
     q_ref = scipy.linalg.solve_continuous_are(a.T, c.T, 1e-2 * np.eye(18), 0.5 * np.eye(6))
     assert np.allclose(obs.riccati(a, c), q_ref, rtol=1e-8, atol=1e-12)
     assert np.allclose(gain, q_ref @ c.T / 0.5, rtol=1e-8, atol=1e-12)
@@ -104,7 +107,7 @@ def test_zero_process_noise_only_mirrors_unstable_poles(
     a = model.system_matrix(1.05 * vf)
     obs = KalmanObserver(KalmanSettings(process_noise_floor=0.0))
     c = obs.output_matrix(3, 18)
-    poles = np.sort_complex(np.linalg.eigvals(a - obs.design(a, c) @ c))
+    poles = np.sort_complex(np.linalg.eigvals(a - obs.gain(a, c) @ c))
     ev = np.linalg.eigvals(a)
     mirrored = np.sort_complex(np.where(ev.real > 0, -ev.conj(), ev))
     assert np.allclose(poles, mirrored, atol=1e-8)
@@ -116,10 +119,10 @@ def test_zero_process_noise_at_the_flutter_speed(plant: tuple[AeroelasticModel, 
     strict = KalmanObserver(KalmanSettings(process_noise_floor=0.0))
     c = strict.output_matrix(3, 18)
     with pytest.raises(AnalysisError) as info:
-        strict.design(a, c)
+        strict.gain(a, c)
     assert "V1" in (info.value.hint or "")
     floored = KalmanObserver()  # default floor 1e-10
-    poles = np.linalg.eigvals(a - floored.design(a, c) @ c)
+    poles = np.linalg.eigvals(a - floored.gain(a, c) @ c)
     assert -1e-3 < np.max(poles.real) < 0.0  # exists, but the flutter mode is barely observed
 
 
@@ -132,7 +135,7 @@ def test_discrete_gain_tends_to_the_continuous_gain(
     a = model.system_matrix(1.05 * vf)
     obs = KalmanObserver(KalmanSettings(process_noise=noise))
     c = obs.output_matrix(3, 18)
-    gain = obs.design(a, c)
+    gain = obs.gain(a, c)
     errors = [
         np.linalg.norm(obs.discrete_gain(a, c, dt) / dt - gain) / np.linalg.norm(gain)
         for dt in (0.04, 0.004)
@@ -148,10 +151,12 @@ def test_time_varying_filter_converges_to_the_steady_gain(
     settings = dict(process_noise=1e-2, measurement_noise=1e-2)
     tv = KalmanObserver(KalmanSettings(gain="time-varying", initial_covariance=1.0, **settings))
     c = tv.output_matrix(3, 18)
-    est = tv.estimator(a, b, c, 0.04, np.zeros(18))
+    est = tv.estimator(
+        plant_of(a, b, flap_index=2, rate_index=5, limits=None, output_matrix=c), 0.04, np.zeros(18)
+    )
     for _ in range(3000):
         est.update(np.zeros(6))
-        est.predict(0.0)
+        est.predict(np.zeros(1))
     steady = KalmanObserver(KalmanSettings(**settings)).discrete_gain(a, c, 0.04)
     assert np.allclose(est.filter.K, steady, rtol=1e-6, atol=1e-9)
 
@@ -161,7 +166,7 @@ def test_estimate_converges_to_the_true_state(plant: tuple[AeroelasticModel, flo
     a, b = model.system_matrix(0.9 * vf), model.input_matrix(E_BETA)
     obs = KalmanObserver(KalmanSettings(process_noise=1.0))
     c = obs.output_matrix(3, 18)
-    gain = LqrController().design(a, b)
+    gain = LqrController().gain(a, b)
     x0 = np.zeros(18)
     x0[4] = 2e-3
     x0[6:] = 1e-3  # lag states the estimator does not know
@@ -175,7 +180,9 @@ def test_estimate_converges_to_the_true_state(plant: tuple[AeroelasticModel, flo
         flap_index=2,
         rate_index=5,
         limits=None,
-        estimator=obs.estimator(a, b, c, 0.04, x0),
+        estimator=obs.estimator(
+            plant_of(a, b, flap_index=2, rate_index=5, limits=None, output_matrix=c), 0.04, x0
+        ),
         output_matrix=c,
     )
     assert out.estimates is not None

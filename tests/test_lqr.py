@@ -9,7 +9,7 @@ from aeroscale_control.lqr import LqrController, LqrSettings
 from pydantic import ValidationError
 
 from aeroscale.errors import CaseError
-from aeroscale.model.simulation import closed_loop_eigenvalues
+from aeroscale.model.discrete import closed_loop_eigenvalues
 from aeroscale.model.statespace import AeroelasticModel
 from aeroscale.providers import ControllerProvider
 from tests._control_plant import flutter_speed, paper_model
@@ -64,7 +64,7 @@ def test_gain_is_eq_12_and_stabilises(plant: tuple[AeroelasticModel, float]) -> 
     model, vf = plant
     a, b = model.system_matrix(1.05 * vf), model.input_matrix(E_BETA)
     controller = LqrController(LqrSettings(state_weight=1.0, control_weight=2.0, cost_ratio=50.0))
-    gain = controller.design(a, b)
+    gain = controller.gain(a, b)
     assert gain.shape == (1, 18)
     k_ref, _, _ = control.lqr(a, b, np.eye(18), 50.0 * 2.0 * np.eye(1))
     assert np.linalg.norm(gain - k_ref) <= 1e-8 * np.linalg.norm(k_ref)
@@ -78,8 +78,8 @@ def test_gain_is_eq_12_and_stabilises(plant: tuple[AeroelasticModel, float]) -> 
 def test_diagonal_list_equals_scalar(plant: tuple[AeroelasticModel, float]) -> None:
     model, vf = plant
     a, b = model.system_matrix(vf), model.input_matrix(E_BETA)
-    scalar = LqrController(LqrSettings(state_weight=3.0)).design(a, b)
-    listed = LqrController(LqrSettings(state_weight=[3.0] * 18)).design(a, b)
+    scalar = LqrController(LqrSettings(state_weight=3.0)).gain(a, b)
+    listed = LqrController(LqrSettings(state_weight=[3.0] * 18)).gain(a, b)
     assert np.allclose(scalar, listed, rtol=1e-12, atol=1e-15)
 
 
@@ -89,7 +89,7 @@ def test_state_weight_length_mismatch_names_the_key(
     model, vf = plant
     a, b = model.system_matrix(vf), model.input_matrix(E_BETA)
     with pytest.raises(CaseError) as info:
-        LqrController(LqrSettings(state_weight=[1.0] * 6)).design(a, b)
+        LqrController(LqrSettings(state_weight=[1.0] * 6)).gain(a, b)
     (problem,) = info.value.problems
     assert (problem.section, problem.key) == ("controller", "state_weight")
     assert "18 states" in problem.message and problem.hint

@@ -540,7 +540,7 @@ def test_observer_estimates_beside_the_true_states(control_recording, control_re
 
 
 def test_saturation_is_marked(control_recording, control_results):
-    from aeroscale.model.simulation import SAT_DEFLECTION, SAT_HINGE, SAT_RATE
+    from aeroscale.model.timeloop import SAT_DEFLECTION, SAT_HINGE, SAT_RATE
 
     runs = _runs(control_results)
     saturated = [base for base, sim in runs.items() if sim.saturated]
@@ -551,7 +551,7 @@ def test_saturation_is_marked(control_recording, control_results):
         "hinge_moment": 729.3 * 4.4482216152605,
     }  # lbf·in/in = lbf
     for base, sim in runs.items():
-        codes = sim.response.saturation.astype(int)
+        codes = sim.saturation.astype(int)
         flags = _scalars(control_recording, f"{base}/saturation")
         assert flags.shape == (len(sim.time), 4)
         for column, bit in enumerate((SAT_DEFLECTION, SAT_RATE, SAT_HINGE)):
@@ -574,7 +574,7 @@ def test_saturation_is_marked(control_recording, control_results):
     # The markers sit on the actuator moment: at the limit where only the moment limit acted
     # (a deflection or rate stop in the same step can reduce it further).
     sim = runs["simulations/case-II/1.0"]
-    codes = sim.response.saturation.astype(int)[:-1]
+    codes = sim.saturation.astype(int)[:-1]
     marked = _scalars(control_recording, "simulations/case-II/1.0/hinge_moment/saturated")[:, 0]
     only = codes[(codes & SAT_HINGE) != 0] == SAT_HINGE
     assert only.any()

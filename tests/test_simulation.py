@@ -12,29 +12,31 @@ from aeroscale_actuators.flap import FlapActuator, FlapSettings
 from aeroscale_control.lqr import LqrController, LqrSettings
 from pydantic import ValidationError
 
-from aeroscale.errors import AnalysisError
-from aeroscale.model.simulation import (
-    DEFAULT_TIME_STEP,
-    SAT_DEFLECTION,
-    SAT_HINGE,
-    SAT_RATE,
+from aeroscale.analysis.simulate import run_simulation
+from aeroscale.case.simulation import GustDisturbance, PitchRateDisturbance, SimulationSettings
+from aeroscale.contracts import (
     ActuatorLimits,
-    GustDisturbance,
-    PitchRateDisturbance,
-    SimulationResult,
-    SimulationSettings,
+    DiscretePlant,
+    Plant,
+    StaticGain,
+    SteppedLaw,
+    state_names,
+)
+from aeroscale.errors import AnalysisError
+from aeroscale.model import timeloop
+from aeroscale.model.discrete import DEFAULT_TIME_STEP, closed_loop_eigenvalues, van_loan, zoh
+from aeroscale.model.gust import gust_input
+from aeroscale.model.metrics import (
     average_positive_power,
     average_positive_step_power,
-    closed_loop_eigenvalues,
-    gust_input,
     response_window,
-    run_simulation,
-    simulate,
-    van_loan,
-    zoh,
 )
 from aeroscale.model.statespace import AeroelasticModel
+from aeroscale.model.timeloop import SAT_DEFLECTION, SAT_HINGE, SAT_RATE
+from aeroscale.results import SimulationResult
 from tests._control_plant import PAPER_SCALES, flutter_speed, paper_model
+from tests._timeloop import loop as simulate
+from tests._timeloop import plant_of
 
 E_BETA = np.array([[0.0], [0.0], [1.0]])
 CASE_I = {"kind": "pitch-rate", "value": "10 deg/s"}
@@ -146,12 +148,68 @@ def test_van_loan_matches_filterpy() -> None:
     assert np.allclose(qd, qd_ref, rtol=1e-10, atol=1e-15)
 
 
+def _hand_van_loan(a: np.ndarray, v1: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The Van Loan formula this project used before delegating to filterpy."""
+    n = a.shape[0]
+    aug = np.zeros((2 * n, 2 * n))
+    aug[:n, :n] = -a
+    aug[:n, n:] = v1
+    aug[n:, n:] = a.T
+    e = scipy.linalg.expm(aug * dt)
+    phi = e[n:, n:].T
+    qd = phi @ e[:n, n:]
+    return phi, 0.5 * (qd + qd.T)
+
+
+@pytest.mark.parametrize("intensity", ["diagonal", "dense", "singular"])
+def test_filterpy_van_loan_equals_the_hand_written_formula(
+    plant: tuple[AeroelasticModel, float], intensity: str
+) -> None:
+    """filterpy's x' = F x + G u (unit white u, so V₁ = G Gᵀ) against the formula it replaced,
+    on the 18-state plant at V̄_F: equal to round-off. Bounds: 1e-12 relative to ‖Q_d‖ — the
+    square root G adds a few ulps to G Gᵀ, and one expm of a 36×36 matrix whose norm is
+    ~Δt̄·ρ(A) < 1 loses no more than a few more."""
+    model, vf = plant
+    a = model.system_matrix(vf)
+    rng = np.random.default_rng(3)
+    if intensity == "diagonal":
+        v1 = np.diag(rng.uniform(0.0, 2.0, 18))
+    elif intensity == "dense":
+        g = rng.normal(size=(18, 18))
+        v1 = g @ g.T
+    else:  # the Kalman default: noise on the velocities only, zero elsewhere
+        v1 = np.diag(np.r_[np.zeros(3), np.ones(3), np.zeros(12)])
+    phi, qd = van_loan(a, v1, 0.04)
+    phi_ref, qd_ref = _hand_van_loan(a, v1, 0.04)
+    assert np.max(np.abs(phi - phi_ref)) <= 1e-12 * np.max(np.abs(phi_ref))
+    assert np.max(np.abs(qd - qd_ref)) <= 1e-12 * np.max(np.abs(qd_ref))
+    assert np.array_equal(qd, qd.T)
+
+
+def test_zoh_equals_scipy_and_python_control(plant: tuple[AeroelasticModel, float]) -> None:
+    """The hand-written zero-order hold (one expm, kept for its cost: docs/performance.md)
+    against ``scipy.signal.cont2discrete`` and ``control.c2d``: the same expm of the same
+    augmented matrix, so equal to round-off (1e-13 of ‖Φ‖, ‖Γ‖)."""
+    import control
+    import scipy.signal
+
+    model, vf = plant
+    a, b = model.system_matrix(vf), model.input_matrix(E_BETA)
+    phi, gam = zoh(a, b, 0.04)
+    c, d = np.eye(18), np.zeros((18, 1))
+    phi_s, gam_s, *_ = scipy.signal.cont2discrete((a, b, c, d), 0.04, method="zoh")
+    sys_d = control.c2d(control.ss(a, b, c, d), 0.04, method="zoh")
+    for phi_ref, gam_ref in ((phi_s, gam_s), (sys_d.A, sys_d.B)):
+        assert np.max(np.abs(phi - phi_ref)) <= 1e-13 * np.max(np.abs(phi_ref))
+        assert np.max(np.abs(gam - gam_ref)) <= 1e-13 * np.max(np.abs(gam_ref))
+
+
 def test_unsaturated_loop_is_the_linear_sampled_closed_loop(
     plant: tuple[AeroelasticModel, float],
 ) -> None:
     model, vf = plant
     a, b = model.system_matrix(1.05 * vf), model.input_matrix(E_BETA)
-    gain = LqrController().design(a, b)
+    gain = LqrController().gain(a, b)
     x0 = np.zeros(18)
     x0[4] = 1e-3
     out = simulate(
@@ -164,7 +222,7 @@ def test_unsaturated_loop_is_the_linear_sampled_closed_loop(
         assert np.allclose(out.states[k], expected, rtol=1e-10, atol=1e-16)
         expected = closed @ expected
     assert not np.any(out.saturation)
-    assert np.allclose(out.commanded, -(out.states @ gain.T)[:, 0])
+    assert np.allclose(out.commanded[:, 0], -(out.states @ gain.T)[:, 0])
 
 
 def test_closed_loop_eigenvalues_sorted() -> None:
@@ -198,9 +256,9 @@ def test_limits_are_never_exceeded_in_a_saturated_response(
         PAPER_SCALES,
         speed_ratio=1.025,
     )
-    lim = flap.limits(PAPER_SCALES)
+    (lim,) = flap.limits(PAPER_SCALES)
     _assert_within(result.response.states, result.hinge_moment, lim)
-    sat = result.response.saturation
+    sat = result.saturation
     assert result.saturated and result.time_saturated > 10.0
     assert np.any(sat & SAT_HINGE) and np.any(sat & SAT_RATE)
     # The limits are reached, not merely respected.
@@ -216,7 +274,7 @@ def test_tight_limits_never_exceeded_random_starts(
     model, vf = plant
     rng = np.random.default_rng(seed)
     a, b = model.system_matrix(vf * rng.uniform(0.6, 1.1)), model.input_matrix(E_BETA)
-    gain = LqrController(LqrSettings(cost_ratio=1.0)).design(a, b)
+    gain = LqrController(LqrSettings(cost_ratio=1.0)).gain(a, b)
     lim = ActuatorLimits(deflection=0.01, rate=0.004, hinge_moment=0.002)
     x0 = np.zeros(18)
     x0[:6] = rng.normal(scale=0.01, size=6)
@@ -432,7 +490,7 @@ def test_impulsive_rate_stop_keeps_limits_with_coarse_steps(
 ) -> None:
     """Coarse steps, flap started at its stops: the deflection and rate intervals can be
     disjoint, and the impulsive stop branch must still keep every limit."""
-    from aeroscale.model.simulation import SAT_IMPULSE
+    from aeroscale.model.timeloop import SAT_IMPULSE
 
     model, vf = plant
     b = model.input_matrix(E_BETA)
@@ -475,14 +533,14 @@ def test_the_deflection_stop_keeps_rounding_at_rounding_level(
     """
     model, vf = plant
     a, b = model.system_matrix(1.05 * vf), model.input_matrix(E_BETA)
-    gain = LqrController().design(a, b)
+    gain = LqrController().gain(a, b)
     lim = ActuatorLimits(deflection=0.005, rate=0.05, hinge_moment=1.0)
     x0 = np.zeros(18)
     x0[1] = 0.01
     kw = {"time_step": 0.04, "duration": 100.0, "flap_index": 2, "rate_index": 5}
     one = simulate(a, b, gain, x0, limits=lim, **kw)  # type: ignore[arg-type]
     two = simulate(a, b, gain, x0 * (1.0 + 2.0**-52), limits=lim, **kw)  # type: ignore[arg-type]
-    on_stop = (one.saturation & SAT_DEFLECTION) != 0
+    on_stop = (one.saturation[:, 0] & SAT_DEFLECTION) != 0
     assert np.count_nonzero(on_stop) > 1000  # on the stop most of the record ...
     assert np.count_nonzero(np.diff(on_stop.astype(int))) > 10  # ... landing and leaving it
     _assert_within(one.states, one.actuator_moment, lim)
@@ -515,4 +573,119 @@ def test_a_control_that_does_not_accelerate_the_flap_is_an_analysis_error() -> N
             flap_index=1,
             rate_index=3,
             limits=lim,
+        )
+
+
+# -- the general loop: stepped laws and several inputs ----------------------------------------
+
+
+class _GainAsStepped(SteppedLaw):
+    """u = −K x̂ written as a stepped law (it records what the loop gave it)."""
+
+    def __init__(self, gain: np.ndarray):
+        self.gain = np.atleast_2d(gain)
+        self.started: DiscretePlant | None = None
+        self.steps = 0
+
+    def start(self, plant: DiscretePlant, initial_estimate: np.ndarray) -> None:
+        self.started = plant
+        self.steps = 0
+
+    def step(self, estimate: np.ndarray) -> np.ndarray:
+        self.steps += 1
+        return -(self.gain @ estimate)
+
+
+@pytest.mark.parametrize("limits", [None, ActuatorLimits(0.01, 0.004, 0.002)])
+def test_a_stepped_law_reproduces_the_static_gain(
+    plant: tuple[AeroelasticModel, float], limits: ActuatorLimits | None
+) -> None:
+    """The general loop (stepped law) against the fused static-gain loop on the same plant,
+    unsaturated and through every stop (tight limits: rate, landing, locked, released).
+    Same arithmetic in another order: agreement to 1e-9 of the state's scale (measured
+    ~1e-13; rounding amplified by the closed loop over 2 500 steps)."""
+    model, vf = plant
+    a, b = model.system_matrix(1.05 * vf), model.input_matrix(E_BETA)
+    gain = LqrController().gain(a, b)
+    x0 = np.zeros(18)
+    x0[1] = 0.01
+    loop_plant = plant_of(a, b, flap_index=2, rate_index=5, limits=limits)
+    kw = {"time_step": 0.04, "duration": 100.0}
+    fused = timeloop.simulate(loop_plant, StaticGain(gain), x0, **kw)  # type: ignore[arg-type]
+    law = _GainAsStepped(gain)
+    general = timeloop.simulate(loop_plant, law, x0, **kw)  # type: ignore[arg-type]
+    assert law.started is not None and law.started.time_step == pytest.approx(0.04)
+    assert law.steps == len(general.time)
+    scale = np.max(np.abs(fused.states))
+    assert np.max(np.abs(general.states - fused.states)) <= 1e-9 * scale
+    assert np.array_equal(general.saturation != 0, fused.saturation != 0)
+    if limits is not None:
+        assert np.any(fused.saturation & SAT_DEFLECTION)
+
+
+def test_a_second_input_without_a_surface_is_clipped_and_acts(
+    plant: tuple[AeroelasticModel, float],
+) -> None:
+    """A pitch-moment input beside the flap: the general loop clips it to its magnitude
+    limit, keeps the flap's stops, and with a zero gain on it equals the one-input loop."""
+    model, vf = plant
+    directions = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
+    a, b2 = model.system_matrix(1.05 * vf), model.input_matrix(directions)
+    gain1 = LqrController().gain(a, b2[:, :1])
+    flap_lim = ActuatorLimits(0.01, 0.004, 0.002)
+    pitch_lim = ActuatorLimits(math.inf, math.inf, 1e-4)
+    x0 = np.zeros(18)
+    x0[1] = 0.01
+
+    def two() -> Plant:
+        return Plant(
+            a=a,
+            b_u=b2,
+            b_w=np.zeros((18, 0)),
+            c=np.zeros((0, 18)),
+            state_names=state_names(3, 18),
+            input_names=("flap.hinge_moment", "pitch.moment"),
+            limits=(flap_lim, pitch_lim),
+            surfaces=(2, None),
+            dof=3,
+        )
+
+    kw = {"time_step": 0.04, "duration": 60.0}
+    one = timeloop.simulate(
+        plant_of(a, b2[:, :1], flap_index=2, rate_index=5, limits=flap_lim),
+        StaticGain(gain1),
+        x0,
+        **kw,  # type: ignore[arg-type]
+    )
+    idle = timeloop.simulate(two(), StaticGain(np.vstack([gain1, 0 * gain1])), x0, **kw)  # type: ignore[arg-type]
+    assert np.max(np.abs(idle.states - one.states)) <= 1e-9 * np.max(np.abs(one.states))
+    pushing = np.vstack([gain1, np.eye(18)[4:5] * 10.0])  # a strong pitch-rate damper
+    out = timeloop.simulate(two(), StaticGain(pushing), x0, **kw)  # type: ignore[arg-type]
+    assert out.actuator_moment.shape == (len(out.time), 2)
+    assert np.max(np.abs(out.actuator_moment[:, 1])) == pytest.approx(1e-4, rel=1e-12)
+    assert np.any(out.saturation[:, 1] & SAT_HINGE)
+    _assert_within(out.states, out.actuator_moment[:, 0], flap_lim)
+
+
+def test_two_surface_moving_inputs_are_refused(plant: tuple[AeroelasticModel, float]) -> None:
+    model, vf = plant
+    a, b = (
+        model.system_matrix(vf),
+        model.input_matrix(np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 1.0]])),
+    )
+    lim = ActuatorLimits(0.01, 0.004, 0.002)
+    both = Plant(
+        a=a,
+        b_u=b,
+        b_w=np.zeros((18, 0)),
+        c=np.zeros((0, 18)),
+        state_names=state_names(3, 18),
+        input_names=("flap.hinge_moment", "tab.hinge_moment"),
+        limits=(lim, lim),
+        surfaces=(2, 2),
+        dof=3,
+    )
+    with pytest.raises(AnalysisError, match=r"flap\.hinge_moment, tab\.hinge_moment each move"):
+        timeloop.simulate(
+            both, StaticGain(np.zeros((2, 18))), np.zeros(18), time_step=0.1, duration=1.0
         )

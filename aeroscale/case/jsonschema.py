@@ -41,7 +41,7 @@ def case_json_schema(registry: Registry) -> dict[str, Any]:
             alternatives.append({"$ref": f"#/$defs/{ref_name}"})
         if alternatives:
             properties[section] = {"oneOf": alternatives}
-    from aeroscale.model.simulation import SimulationSettings
+    from aeroscale.case.simulation import SimulationSettings
 
     properties["simulation"] = {
         "type": "array",

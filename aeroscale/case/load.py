@@ -365,7 +365,7 @@ def _resolve_simulations(document: dict[str, Any], c: ProblemCollector) -> list[
         return []
     if not entries:
         return []
-    from aeroscale.model.simulation import SimulationSettings
+    from aeroscale.case.simulation import SimulationSettings
 
     out = []
     names: set[str] = set()

@@ -156,7 +156,7 @@ def reference_markdown(registry: Registry) -> str:
         for sub, sub_model in nested_tables(model).items():
             lines += [f"#### `[{name}.{sub}]`", ""]
             lines += _table(sub_model)
-    from aeroscale.model.simulation import SimulationSettings
+    from aeroscale.case.simulation import SimulationSettings
 
     lines += ["### `[[simulation]]` (one table per simulation)", ""]
     lines += _table(SimulationSettings)

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from aeroscale.report import modes as md
-from aeroscale.results import DOF_NAMES, CriticalPoint, Results
+from aeroscale.results import DOF_NAMES, CriticalPoint, Results, SimulationResult
 
 #: Matplotlib's tab10: plunge, pitch, flap, then further modes.
 MODE_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2")
@@ -49,7 +49,7 @@ ENVELOPE_BUCKETS = 600
 #: Height (axes fraction) of each run's saturation strip in the time histories.
 SATURATION_STRIP = 0.035
 
-# Saturation bits of TimeResponse.saturation (aeroscale.model.simulation).
+# Saturation bits of TimeResponse.saturation (aeroscale.model.timeloop).
 SAT_HINGE, SAT_DEFLECTION, SAT_RATE = 1, 2, 4
 
 
@@ -419,21 +419,21 @@ class Limits:
     hinge_moment: float | None = None
 
     @classmethod
-    def from_settings(cls, settings: Mapping[str, Any]) -> Limits:
-        """Limits of the resolved case (keys ``max_deflection``, ``max_rate``,
-        ``max_hinge_moment`` of ``[actuator]``, SI and radians)."""
-        table = settings.get("actuator") if isinstance(settings, Mapping) else None
-        if not isinstance(table, Mapping):
+    def of(cls, sim: SimulationResult) -> Limits:
+        """The limits of a run's primary input, as the plant it ran on declared them
+        (the result's ``limits``, nondimensional), in display units."""
+        if not sim.limits:
             return cls()
+        lim = sim.limits[sim.primary_input]
+        s = sim.scales
 
-        def value(key: str, factor: float) -> float | None:
-            item = table.get(key)
-            if isinstance(item, int | float) and not isinstance(item, bool) and item > 0:
-                return float(item) * factor
-            return None
+        def shown(value: float, factor: float) -> float | None:
+            return float(value) * factor if math.isfinite(value) and value > 0 else None
 
         return cls(
-            value("max_deflection", DEG), value("max_rate", DEG), value("max_hinge_moment", 1.0)
+            shown(lim.deflection, DEG),
+            shown(lim.rate, DEG * s.pitch_frequency),
+            shown(lim.hinge_moment, s.moment_per_span),
         )
 
 
@@ -479,10 +479,25 @@ def time_histories(results: Results) -> list[Figure]:
     against t̄ (t in s on top), one colour per speed ratio, limits dashed, saturated
     intervals shaded."""
     plt = _pyplot()
-    limits = Limits.from_settings(results.settings)
     s = results.scales
     figures = []
     rate, moment, power = DEG * s.pitch_frequency, s.moment_per_span, s.power_per_span
+    for name, runs in _simulation_groups(results).items():
+        figures.append(_time_history(plt, name, runs, Limits.of(runs[0]), s, rate, moment, power))
+    return figures
+
+
+def _time_history(
+    plt: Any,
+    name: str,
+    runs: list[Any],
+    limits: Limits,
+    s: Any,
+    rate: float,
+    moment: float,
+    power: float,
+) -> Figure:
+    """The time-history figure of one simulation's runs."""
     panels: list[tuple[str, Callable[[Any], Any], float | None, int]] = [
         ("plunge h, mm", lambda r: r.plunge * s.semichord * 1000.0, None, 0),
         ("pitch α, deg", lambda r: r.pitch * DEG, None, 0),
@@ -496,52 +511,46 @@ def time_histories(results: Results) -> list[Figure]:
         ),
         ("power P, W/m", lambda r: r.power * power, None, 0),
     ]
-    for name, runs in _simulation_groups(results).items():
-        fig, axes = plt.subplots(3, 2, figsize=(10.0, 8.5), sharex=True)
-        flat = axes.ravel(order="F")
-        for index, (ylabel, series, limit, bit) in enumerate(panels):
-            ax = flat[index]
-            for r, run in enumerate(runs):
-                colour = RUN_COLOURS[r % len(RUN_COLOURS)]
-                ax.plot(
-                    *envelope(run.time, series(run)), lw=0.9, color=colour, label=_run_label(run)
-                )
-                if bit:
-                    # a strip per run along the bottom: where this limit acted
-                    low = SATURATION_STRIP * r
-                    for a, b in _intervals(run.response.saturation & bit, run.time):
-                        ax.axvspan(a, b, ymin=low, ymax=low + SATURATION_STRIP, color=colour, lw=0)
-            if limit is not None:
-                for sign in (1, -1):
-                    ax.axhline(sign * limit, color=LIMIT_COLOUR, lw=0.9, ls="--")
-                ax.text(
-                    0.99, 0.97, f"limit ±{limit:.4g}", transform=ax.transAxes, ha="right",
-                    va="top", fontsize=7, color=LIMIT_COLOUR,
-                )  # fmt: skip
-            ax.set_ylabel(ylabel)
-        for ax in (flat[2], flat[5]):
-            ax.set_xlabel("t̄ = ω_α t")
-        for ax in (flat[0], flat[3]):
-            w = s.pitch_frequency
-            ax.secondary_xaxis("top", functions=(lambda t, w=w: t / w, lambda t, w=w: t * w))
-            ax.set_title("t, s", fontsize=8, loc="right")
-        handles, labels = flat[0].get_legend_handles_labels()
-        outcomes = [f"{label}: {run.outcome}" for label, run in zip(labels, runs, strict=True)]
-        fig.suptitle(f"simulation {name}", fontsize=10)
-        fig.legend(handles, outcomes, loc="upper center", ncol=3, bbox_to_anchor=(0.5, 0.965))
-        fig.tight_layout(rect=(0, 0, 1, 0.95))
-        figures.append(
-            Figure(
-                f"simulation-{_slug(name)}",
-                f"Simulation {name}",
-                "Time histories at each speed ratio; dashed grey lines are the actuator "
-                "limits; the coloured strips along the bottom of the flap, flap-rate and "
-                "hinge-moment panels mark where that limit acted (one strip per run, in its "
-                "colour).",
-                fig,
-            )
-        )
-    return figures
+    fig, axes = plt.subplots(3, 2, figsize=(10.0, 8.5), sharex=True)
+    flat = axes.ravel(order="F")
+    for index, (ylabel, series, limit, bit) in enumerate(panels):
+        ax = flat[index]
+        for r, run in enumerate(runs):
+            colour = RUN_COLOURS[r % len(RUN_COLOURS)]
+            ax.plot(*envelope(run.time, series(run)), lw=0.9, color=colour, label=_run_label(run))
+            if bit:
+                # a strip per run along the bottom: where this limit acted
+                low = SATURATION_STRIP * r
+                for a, b in _intervals(run.saturation & bit, run.time):
+                    ax.axvspan(a, b, ymin=low, ymax=low + SATURATION_STRIP, color=colour, lw=0)
+        if limit is not None:
+            for sign in (1, -1):
+                ax.axhline(sign * limit, color=LIMIT_COLOUR, lw=0.9, ls="--")
+            ax.text(
+                0.99, 0.97, f"limit ±{limit:.4g}", transform=ax.transAxes, ha="right",
+                va="top", fontsize=7, color=LIMIT_COLOUR,
+            )  # fmt: skip
+        ax.set_ylabel(ylabel)
+    for ax in (flat[2], flat[5]):
+        ax.set_xlabel("t̄ = ω_α t")
+    for ax in (flat[0], flat[3]):
+        w = s.pitch_frequency
+        ax.secondary_xaxis("top", functions=(lambda t, w=w: t / w, lambda t, w=w: t * w))
+        ax.set_title("t, s", fontsize=8, loc="right")
+    handles, labels = flat[0].get_legend_handles_labels()
+    outcomes = [f"{label}: {run.outcome}" for label, run in zip(labels, runs, strict=True)]
+    fig.suptitle(f"simulation {name}", fontsize=10)
+    fig.legend(handles, outcomes, loc="upper center", ncol=3, bbox_to_anchor=(0.5, 0.965))
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    return Figure(
+        f"simulation-{_slug(name)}",
+        f"Simulation {name}",
+        "Time histories at each speed ratio; dashed grey lines are the actuator "
+        "limits; the coloured strips along the bottom of the flap, flap-rate and "
+        "hinge-moment panels mark where that limit acted (one strip per run, in its "
+        "colour).",
+        fig,
+    )
 
 
 def kalman_estimates(results: Results) -> list[Figure]:
@@ -554,11 +563,14 @@ def kalman_estimates(results: Results) -> list[Figure]:
         if not runs:
             continue
         dof = runs[0].dof
+        surface = runs[0].surface_index
+        if surface is None:
+            surface = DOF_NAMES.index("flap")
         states = [
             ("plunge h, mm", 0, s.semichord * 1000.0),
             ("pitch α, deg", 1, DEG),
-            ("flap β, deg", runs[0].flap_index, DEG),
-            ("flap rate β̇, deg/s", dof + runs[0].flap_index, DEG * s.pitch_frequency),
+            ("flap β, deg", surface, DEG),
+            ("flap rate β̇, deg/s", dof + surface, DEG * s.pitch_frequency),
         ]
         fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.0), sharex=True)
         for ax, (ylabel, index, factor) in zip(axes.ravel(), states, strict=True):

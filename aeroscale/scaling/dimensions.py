@@ -243,7 +243,7 @@ def _nested_model(annotation: Any, value: dict[str, Any]) -> type[BaseModel] | N
 def table_models(case: Case) -> dict[str, type[BaseModel]]:
     """Table name → settings model of every table of a resolved case."""
     from aeroscale.case.schema import CORE_TABLES
-    from aeroscale.model.simulation import SimulationSettings
+    from aeroscale.case.simulation import SimulationSettings
 
     models: dict[str, type[BaseModel]] = {name: m for name, (m, _) in CORE_TABLES.items()}
     for name, resolved in case.providers.items():

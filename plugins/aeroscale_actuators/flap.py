@@ -3,7 +3,7 @@
 The control is the external hinge moment per unit span, nondimensional H̄ = H/(m b² ω_α²)
 (Eq. 16), acting on the flap equation (generalized-force direction e_β). Limits: deflection
 |β| ≤ β_max, rate |dβ/dt| ≤ β̇_max and hinge moment |H| ≤ H_max per unit span; the time
-simulation enforces them with the saturation model of :mod:`aeroscale.model.simulation`
+time loop enforces them with the saturation model of :mod:`aeroscale.model.timeloop`
 (moment clip, rate stop from the exact discrete map, and a deflection stop that locks the flap
 on β_max until the loads pull it off), so they are never exceeded at the samples. Power is
 P = H β̇ (Eq. 17), P̄ = H̄ β'.
@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 
 from aeroscale import hookimpl
+from aeroscale.contracts import ActuatorLimits
 from aeroscale.errors import Problem
-from aeroscale.model.simulation import ActuatorLimits
 from aeroscale.providers import ActuatorProvider, CaseContext, FloatArray, Provider
 from aeroscale.settings import Settings, setting
 
@@ -73,12 +73,16 @@ class FlapActuator(ActuatorProvider):
             )
         return np.array([[0.0], [0.0], [1.0]])
 
-    def flap_index(self, dof: int) -> int:
-        return 2
+    def surfaces(self, dof: int) -> tuple[int | None, ...]:
+        """The one input moves the flap, β = q[2]."""
+        return (2,)
 
-    def limits(self, scales: Scales) -> ActuatorLimits:
+    def input_names(self, dof: int) -> tuple[str, ...]:
+        return (f"{self.kind}.hinge_moment",)
+
+    def limits(self, scales: Scales) -> tuple[ActuatorLimits, ...]:
         o = self.settings
-        return ActuatorLimits.from_si(o.max_deflection, o.max_rate, o.max_hinge_moment, scales)
+        return (ActuatorLimits.from_si(o.max_deflection, o.max_rate, o.max_hinge_moment, scales),)
 
     def power(
         self,

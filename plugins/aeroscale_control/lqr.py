@@ -14,6 +14,7 @@ import numpy as np
 from pydantic import Field
 
 from aeroscale import hookimpl
+from aeroscale.contracts import Plant, StaticGain
 from aeroscale.errors import CaseError, Problem
 from aeroscale.model.riccati import potter_care
 from aeroscale.providers import (
@@ -120,7 +121,11 @@ class LqrController(ControllerProvider):
         r = self.settings.cost_ratio * self.control_weight(b.shape[1])
         return potter_care(a, b, self.state_weight(n), r)
 
-    def design(self, a: FloatArray, b: FloatArray) -> FloatArray:
+    def design(self, plant: Plant) -> StaticGain:
+        """u = −K x with K = (1/λ) R̄⁻¹ Bᵀ P (Eq. 12) for the plant's A and B_u."""
+        return StaticGain(np.atleast_2d(self.gain(plant.a, plant.b_u)))
+
+    def gain(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """K = (1/λ) R̄⁻¹ Bᵀ P (Eq. 12), shape (n_inputs, n_states)."""
         n = a.shape[0]
         b = np.asarray(b, dtype=float).reshape(n, -1)

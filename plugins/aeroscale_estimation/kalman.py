@@ -28,9 +28,10 @@ import scipy.linalg
 from pydantic import Field, field_validator
 
 from aeroscale import hookimpl
+from aeroscale.contracts import Plant
 from aeroscale.errors import AnalysisError, CaseError, Problem
+from aeroscale.model.discrete import van_loan, zoh
 from aeroscale.model.riccati import potter_care
-from aeroscale.model.simulation import van_loan, zoh
 from aeroscale.providers import CaseContext, FloatArray, ObserverProvider, Provider, state_count
 from aeroscale.settings import Settings, setting
 
@@ -118,7 +119,6 @@ class KalmanEstimator:
     def __init__(self, kalman_filter: KalmanFilter, steady: bool):
         self.filter = kalman_filter
         self.steady = steady
-        self._u = np.zeros(1)
 
     def update(self, measurement: FloatArray) -> FloatArray:
         if self.steady:
@@ -127,12 +127,12 @@ class KalmanEstimator:
             self.filter.update(measurement)
         return np.asarray(self.filter.x)
 
-    def predict(self, control: float) -> None:
-        self._u[0] = control
+    def predict(self, control: FloatArray) -> None:
+        """Propagate with the applied inputs u_k, shape (m,)."""
         if self.steady:
-            self.filter.predict_steadystate(self._u)
+            self.filter.predict_steadystate(control)
         else:
-            self.filter.predict(self._u)
+            self.filter.predict(control)
 
 
 class KalmanObserver(ObserverProvider):
@@ -259,7 +259,12 @@ class KalmanObserver(ObserverProvider):
         v2 = self.measurement_noise(c.shape[0])
         return potter_care(a.T, c.T, v1, v2, dual=True)
 
-    def design(self, a: FloatArray, c: FloatArray) -> FloatArray:
+    def design(self, plant: Plant) -> FloatArray:
+        """L = [Q] Cᵀ V₂⁻¹ (Eq. 15) for the plant's A and measured outputs C, shape
+        (n_states, n_outputs)."""
+        return self.gain(plant.a, plant.c)
+
+    def gain(self, a: FloatArray, c: FloatArray) -> FloatArray:
         """L = [Q] Cᵀ V₂⁻¹ (Eq. 15), shape (n_states, n_outputs)."""
         q = self.riccati(a, c)
         v2 = self.measurement_noise(c.shape[0])
@@ -293,17 +298,14 @@ class KalmanObserver(ObserverProvider):
         return np.asarray(np.linalg.solve(s, c @ p_prior).T)
 
     def estimator(
-        self,
-        a: FloatArray,
-        b: FloatArray,
-        c: FloatArray,
-        time_step: float,
-        initial_state: FloatArray,
+        self, plant: Plant, time_step: float, initial_state: FloatArray
     ) -> KalmanEstimator:
+        """filterpy's filter on the plant sampled every ``time_step`` (F = Φ, B = Γ_u, H = C)."""
         from filterpy.kalman import KalmanFilter
 
+        a, c = plant.a, plant.c
         n = a.shape[0]
-        b = np.asarray(b, dtype=float).reshape(n, -1)
+        b = np.asarray(plant.b_u, dtype=float).reshape(n, -1)
         phi, gamma = zoh(a, b, time_step)
         _, qd, rd = self.discrete_noise(a, c, time_step)
         kf = KalmanFilter(dim_x=n, dim_z=c.shape[0], dim_u=b.shape[1])

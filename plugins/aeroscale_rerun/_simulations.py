@@ -1,6 +1,6 @@
 """Recording of the simulations: time histories, saturation, estimates and an animated section.
 
-A closed-loop run (:class:`~aeroscale.model.simulation.SimulationResult`) is logged under
+A closed-loop run (:class:`~aeroscale.results.SimulationResult`) is logged under
 ``simulations/<name>/<speed ratio>/`` (``simulations/case-II/1.05/pitch``):
 
 * ``plunge``, ``pitch``, ``flap``, ``flap_rate``, ``hinge_moment``, ``power``: the time
@@ -29,16 +29,9 @@ import rerun as rr
 import rerun.blueprint as rrb
 from numpy.typing import NDArray
 
-from aeroscale.model.simulation import (
-    SAT_DEFLECTION,
-    SAT_HINGE,
-    SAT_IMPULSE,
-    SAT_RATE,
-    SAT_STOP,
-    SimulationResult,
-)
+from aeroscale.model.timeloop import SAT_DEFLECTION, SAT_HINGE, SAT_IMPULSE, SAT_RATE, SAT_STOP
 from aeroscale.report.figures import Limits  # the report's figures draw the same limits
-from aeroscale.results import Results
+from aeroscale.results import Results, SimulationResult
 from aeroscale_rerun._common import (
     PALETTE,
     T_BAR,
@@ -170,7 +163,6 @@ def log_runs(
     rec: rr.RecordingStream, sims: Sequence[SimulationResult], settings: Mapping[str, Any]
 ) -> list[View]:
     """Log the closed-loop runs; return their tabs (speeds compared, then one per run)."""
-    limits = Limits.from_settings(settings)
     geometry = Geometry.from_settings(settings)
     observer = settings.get("observer") if isinstance(settings, Mapping) else None
     estimator = (
@@ -200,7 +192,7 @@ def log_runs(
             if geometry is not None:
                 view, run.factor = log_section(rec, f"{run.base}/section", run.sim, geometry)
                 run.views.append(view)
-            log_run(rec, run, limits, estimator)
+            log_run(rec, run, Limits.of(run.sim), estimator)
         if len(runs) > 1:
             tabs.append(_compare(runs))
         tabs += [_run_tab(run, geometry is not None) for run in runs]
@@ -235,17 +227,21 @@ def log_run(rec: rr.RecordingStream, run: _Run, limits: Limits, estimator: str) 
     tag = f" · {run.ratio}" if sim.speed_ratio is not None else ""
     to_rate = DEG * scales.pitch_frequency
     moment = scales.moment_per_span
-    beta = response.states[:, sim.flap_index] * DEG
-    beta_rate = response.states[:, sim.dof + sim.flap_index] * to_rate
+    beta = sim.flap * DEG
+    beta_rate = sim.flap_rate * to_rate
+    surface = sim.surface_index
     hinge_moment = sim.hinge_moment * moment
 
     states = (
         ("plunge", 0, 1.0, "ξ = h/b", "plunge ξ = h/b (down +)"),
         ("pitch", 1, DEG, "α, deg", "pitch α, deg (nose up +)"),
-        ("flap", sim.flap_index, DEG, "β, deg", "flap β, deg (TE down +)"),
-        ("flap_rate", sim.dof + sim.flap_index, to_rate, "dβ/dt, deg/s", "flap rate, deg/s"),
-    )
+        ("flap", surface, DEG, "β, deg", "flap β, deg (TE down +)"),
+        ("flap_rate", None if surface is None else sim.dof + surface, to_rate, "dβ/dt, deg/s",
+         "flap rate, deg/s"),
+    )  # fmt: skip
     for key, column, factor, symbol, title in states:
+        if column is None:  # the input moves no surface
+            continue
         values = [response.states[:, column] * factor]
         names = [f"{symbol}{tag}"]
         if estimates is not None:
@@ -254,11 +250,12 @@ def log_run(rec: rr.RecordingStream, run: _Run, limits: Limits, estimator: str) 
         _series(rec, f"{base}/{key}", index, values, names, [dark, light])
         run.views.append(rrb.TimeSeriesView(origin=f"{base}/{key}", name=f"{run.title}: {title}"))
 
-    values = [hinge_moment, response.commanded * moment]
+    primary = sim.primary_input
+    values = [hinge_moment, response.commanded[:, primary] * moment]
     names = [f"H actuator, N·m/m{tag}", f"H commanded (before saturation), N·m/m{tag}"]
     visible = [True, False]
-    if np.any(response.stop_moment != 0):
-        values.append(response.stop_moment * moment)
+    if np.any(sim.stop_moment != 0):
+        values.append(sim.stop_moment * moment)
         names.append(f"stop reaction, N·m/m{tag}")
         visible.append(True)
     _series(rec, f"{base}/hinge_moment", index, values, names, [dark, light, PALETTE[5]], visible)
@@ -276,7 +273,7 @@ def log_run(rec: rr.RecordingStream, run: _Run, limits: Limits, estimator: str) 
     run.views.append(rrb.TimeSeriesView(origin=f"{base}/power", name=f"{run.title}: power, W/m"))
 
     # Saturation: 0/1 per limit and step, at the step's start (the last sample has no step).
-    codes = np.asarray(response.saturation, dtype=np.int64)
+    codes = np.asarray(sim.saturation, dtype=np.int64)
     flags = np.column_stack([(codes & bit) != 0 for bit, _, _ in LIMITS]).astype(float)
     send_scalars(rec, f"{base}/saturation", index, flags)
     rec.log(

@@ -10,7 +10,7 @@ Nothing here changes the model. The cases in ``cases/presente2001`` are run as t
 (through ``aeroscale.engine.run``, exactly what ``aeroscale run`` does); the comparisons at the
 paper's absolute V̄, on the paper's Mach number, with other observer settings or other
 actuator limits are built here from the same providers with
-``aeroscale.model.simulation.run_simulation``; every alternative *reading* of the paper (power
+``aeroscale.analysis.simulate.run_simulation``; every alternative *reading* of the paper (power
 definitions, units of Eq. 21) is a post-processing of those responses, used to explain
 differences, never to match the paper. Runtime about one minute on the 2-core reference VM.
 """
@@ -34,18 +34,15 @@ from aeroscale_actuators.flap import FlapActuator, FlapSettings
 from aeroscale_actuators.pzt import PztActuator
 from aeroscale_estimation.kalman import KalmanObserver, KalmanSettings
 
+from aeroscale.analysis.simulate import run_simulation
 from aeroscale.case.compose import parse_modifier
 from aeroscale.case.load import load_case
 from aeroscale.case.model import Case
+from aeroscale.case.simulation import SimulationSettings
 from aeroscale.engine import Aeroelastic, aeroelastic_system, flutter_at, run
-from aeroscale.model.simulation import (
-    SimulationResult,
-    SimulationSettings,
-    average_positive_power,
-    run_simulation,
-)
+from aeroscale.model.metrics import average_positive_power
 from aeroscale.model.statespace import AeroelasticModel
-from aeroscale.results import Results
+from aeroscale.results import Results, SimulationResult
 
 ROOT = Path(__file__).resolve().parents[2]
 CASES = ROOT / "cases" / "presente2001"
@@ -525,12 +522,12 @@ def kalman_checks(fs: Setup) -> dict[str, Any]:
     for ratio in (1.025, 1.05):
         v = ratio * fs.vf
         a = model.system_matrix(v)
-        lgain = obs.design(a, c)
+        lgain = obs.gain(a, c)
         ev_a = np.linalg.eigvals(a)
         ev_o = np.linalg.eigvals(a - lgain @ c)
         expected = np.where(ev_a.real < 0, ev_a, -ev_a.real + 1j * ev_a.imag)
         mismatch = max(float(np.min(np.abs(ev_o - e))) for e in expected)
-        k = np.atleast_2d(ctl.design(a, b))  # type: ignore[union-attr]
+        k = np.atleast_2d(ctl.gain(a, b))  # type: ignore[union-attr]
         big = np.block([[a, -b @ k], [lgain @ c, a - b @ k - lgain @ c]])
         ev_big = np.linalg.eigvals(big)
         sep = np.concatenate([np.linalg.eigvals(a - b @ k), ev_o])
@@ -743,7 +740,7 @@ def fig_root_loci(fs: Setup, asm: Setup, gsm: Setup, path: Path) -> None:
         row = next(r for r in fs.results.closed_loop if abs(r["speed_ratio"] - ratio) < 1e-9)
         ctl = fs.case.provider("controller")
         b = fs.model.input_matrix(np.array([[0.0], [0.0], [1.0]]))
-        k = np.atleast_2d(ctl.design(a, b))  # type: ignore[union-attr]
+        k = np.atleast_2d(ctl.gain(a, b))  # type: ignore[union-attr]
         ev = np.linalg.eigvals(a - b @ k)
         ev = ev[ev.imag > 1e-6]
         ax.plot(
@@ -1034,7 +1031,7 @@ def render(d: dict[str, Any]) -> str:
         "asm_control, gsm_control, pzt_control}.toml` through `aeroscale.engine.run` (what "
         "`aeroscale run` does), and builds the extra comparisons (the paper's absolute speeds, "
         "the paper's Mach number, other observer settings and actuator limits) from the same "
-        "providers with `aeroscale.model.simulation.run_simulation`. Nothing is tuned: where "
+        "providers with `aeroscale.analysis.simulate.run_simulation`. Nothing is tuned: where "
         "the paper differs, the alternatives are post-processings or modified copies of a case, "
         "used to explain the difference. Model details: `docs/theory.md` §9. Open loop: "
         "`docs/validation/presente2001.md`.\n"

@@ -1,0 +1,1 @@
+"""The analyses a run performs: open loop, matched point, closed loop and simulations."""

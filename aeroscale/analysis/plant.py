@@ -1,0 +1,104 @@
+"""The named plant a controller and an observer are given (a :class:`~aeroscale.contracts.Plant`).
+
+From the aeroelastic model (A(V̄) of Eq. 7, the input map of Eq. 9), the actuator (force
+directions, limits and the surface each input moves), and optionally the measured outputs C
+of an observer and a disturbance input B_w. Every call into a provider goes through
+``provider_call``, so a plugin's failure names the plugin.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from aeroscale.contracts import FeedbackLaw, FloatArray, Plant, linear_gain, state_names
+from aeroscale.engine import provider_call
+from aeroscale.model.section import Scales
+from aeroscale.model.statespace import AeroelasticModel
+from aeroscale.providers import ActuatorProvider, ControllerProvider
+
+
+def output_names(c: FloatArray, names: tuple[str, ...]) -> tuple[str, ...]:
+    """A name per row of C: the state's name for a row that picks one state, else ``y_i``."""
+    out = []
+    for i, row in enumerate(np.asarray(c)):
+        picked = np.flatnonzero(row)
+        single = picked.size == 1 and row[picked[0]] == 1.0
+        out.append(names[int(picked[0])] if single else f"y_{i + 1}")
+    return tuple(out)
+
+
+def actuated_plant(
+    model: AeroelasticModel,
+    speed: float,
+    actuator: ActuatorProvider,
+    scales: Scales,
+    *,
+    outputs: FloatArray | None = None,
+    disturbance: tuple[FloatArray, tuple[str, ...]] | None = None,
+) -> Plant:
+    """The plant at V̄ with the actuator's inputs, limits and surfaces.
+
+    Parameters
+    ----------
+    model : AeroelasticModel
+    speed : float
+        V̄ of A(V̄).
+    actuator : ActuatorProvider
+    scales : Scales
+        For the actuator's nondimensional limits.
+    outputs : ndarray, shape (p, n_states), optional
+        Measured outputs C (default: none, shape (0, n_states)).
+    disturbance : (B_w, names), optional
+        Disturbance input (default: none, shape (n_states, 0)).
+    """
+    n, size = model.dof, model.n_states
+    with provider_call(actuator):
+        directions = np.asarray(actuator.force_directions(n), dtype=float).reshape(n, -1)
+        surfaces = tuple(actuator.surfaces(n))
+        limits = tuple(actuator.limits(scales))
+        inputs = tuple(actuator.input_names(n))
+    names = state_names(n, size)
+    c = np.zeros((0, size)) if outputs is None else np.asarray(outputs, dtype=float)
+    b_w, w_names = disturbance if disturbance is not None else (np.zeros((size, 0)), ())
+    return Plant(
+        a=model.system_matrix(speed),
+        b_u=model.input_matrix(directions),
+        b_w=b_w,
+        c=c,
+        state_names=names,
+        input_names=inputs,
+        disturbance_names=w_names,
+        output_names=output_names(c, names),
+        limits=limits,
+        surfaces=surfaces,
+        dof=n,
+        speed=speed,
+    )
+
+
+def design_law(
+    model: AeroelasticModel,
+    speed: float,
+    actuator: ActuatorProvider,
+    controller: ControllerProvider,
+    scales: Scales,
+) -> FeedbackLaw:
+    """The controller's law for flight at V̄ (designed at its ``design_speed`` if it has one)."""
+    design_speed = controller.design_speed or speed
+    plant = actuated_plant(model, design_speed, actuator, scales)
+    with provider_call(controller):
+        return controller.design(plant)
+
+
+def design_gain(
+    model: AeroelasticModel,
+    speed: float,
+    actuator: ActuatorProvider,
+    controller: ControllerProvider,
+    scales: Scales,
+) -> FloatArray:
+    """K of the law's linear analysis at V̄ (u = −K x), shape (m, n_states)."""
+    return linear_gain(design_law(model, speed, actuator, controller, scales))
+
+
+__all__ = ["actuated_plant", "design_gain", "design_law", "output_names"]

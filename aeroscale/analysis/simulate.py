@@ -1,0 +1,262 @@
+"""One ``[[simulation]]`` entry at one speed: plant, law, estimator, the time loop, metrics.
+
+The plant is the aeroelastic state space of Eqs. (7) and (9) at the simulated speed
+(:func:`aeroscale.analysis.plant.actuated_plant`); the controller returns its feedback law
+for it, the observer an estimator on its own model; :func:`aeroscale.model.timeloop.simulate`
+marches the sampled loop with the actuator's saturation; the metrics are those of
+:mod:`aeroscale.model.metrics` (Eqs. 16–17).
+
+Disturbances: an initial pitch rate α'(0) (case I), an initial pitch angle α(0) (case II), or a
+1−cos vertical gust (:mod:`aeroscale.model.gust`).
+
+Metrics: the actuator hinge moment H̄ = H/(m b² ω_α²) (Eq. 16), instantaneous power
+P̄ = H̄ β' and C_P = P̄ πμ/(2V̄²) (Eq. 17), and the average power of Eq. (17) over [t̄₁, t̄₂],
+with negative power neglected.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import math
+
+import numpy as np
+
+from aeroscale.analysis.plant import actuated_plant, design_law
+from aeroscale.case.simulation import (
+    GustDisturbance,
+    PitchRateDisturbance,
+    PitchStepDisturbance,
+    SimulationSettings,
+)
+from aeroscale.contracts import DOF_NAMES, ComplexArray, FloatArray, StaticGain, linear_gain
+from aeroscale.engine import provider_call
+from aeroscale.errors import AnalysisError
+from aeroscale.model.discrete import closed_loop_eigenvalues, default_time_step
+from aeroscale.model.gust import GUST_INPUTS, Signal, gust_input, gust_signal
+from aeroscale.model.metrics import (
+    aerodynamic_hinge_moment,
+    average_positive_power,
+    average_positive_step_power,
+    response_window,
+)
+from aeroscale.model.section import Scales
+from aeroscale.model.statespace import AeroelasticModel
+from aeroscale.model.timeloop import finite_part, simulate
+from aeroscale.providers import ActuatorProvider, ControllerProvider, ObserverProvider
+from aeroscale.resources import MAX_SIMULATION_SAMPLES
+from aeroscale.results import SimulationResult
+
+
+def _gust_length(dist: GustDisturbance, scales: Scales) -> float:
+    """The gust length in semichords."""
+    if dist.length_semichords is not None:
+        return dist.length_semichords
+    assert dist.length is not None
+    return dist.length / scales.semichord
+
+
+def run_simulation(
+    model: AeroelasticModel,
+    speed: float,
+    settings: SimulationSettings,
+    actuator: ActuatorProvider,
+    controller: ControllerProvider,
+    observer: ObserverProvider | None,
+    scales: Scales,
+    *,
+    speed_ratio: float | None = None,
+) -> SimulationResult:
+    """Simulate one ``[[simulation]]`` entry at one speed.
+
+    Parameters
+    ----------
+    model : AeroelasticModel
+        Section and RFA (at the Mach number the engine chose).
+    speed : float
+        V̄ of the simulated plant.
+    settings : SimulationSettings
+    actuator, controller : providers
+        Inputs, limits and power model; the feedback law (designed at
+        ``controller.design_speed`` or at ``speed``).
+    observer : ObserverProvider or None
+        Used when ``settings.observer`` is true, or is unset and an observer is given.
+    scales : Scales
+        Dimensional scales for the disturbance and the SI results.
+    speed_ratio : float, optional
+        V̄/V̄_F, reported.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    AnalysisError
+        If the controller or observer cannot be designed, or ``observer = true`` without an
+        observer.
+    """
+    n = model.dof
+    use_observer = settings.observer if settings.observer is not None else observer is not None
+    if use_observer and observer is None:
+        raise AnalysisError(
+            f"simulation '{settings.name}' asks for the observer but the case has none",
+            "add an [observer] table or set observer = false",
+        )
+    bare = actuated_plant(model, speed, actuator, scales)
+    law = design_law(model, speed, actuator, controller, scales)
+    gain = linear_gain(law)
+    closed_loop = closed_loop_eigenvalues(bare.a, bare.b_u, gain)
+
+    x0 = np.zeros(model.n_states)
+    dist = settings.disturbance
+    b_g: FloatArray | None = None
+    signal: Signal | None = None
+    min_step = math.inf
+    forced_until: float | None = None
+    if isinstance(dist, PitchRateDisturbance):
+        x0[n + 1] = dist.value / scales.pitch_frequency
+    elif isinstance(dist, PitchStepDisturbance):
+        x0[1] = dist.value
+    else:
+        length = _gust_length(dist, scales)
+        b_g = gust_input(model, speed)
+        amplitude = dist.amplitude / (scales.semichord * scales.pitch_frequency)
+        signal = gust_signal(amplitude, length, dist.start, speed)
+        min_step = length / speed / 20.0
+        forced_until = dist.start + length / speed
+
+    dt = settings.time_step or min(default_time_step(closed_loop), min_step)
+    samples = settings.duration / dt + 1.0
+    if not samples <= MAX_SIMULATION_SAMPLES:  # the automatic step can be finer than the case said
+        raise AnalysisError(
+            f"simulation '{settings.name}' at V̄ = {speed:.4g} needs {samples:.3g} samples "
+            f"(Δt̄ = {dt:.3g} over duration {settings.duration:g}), beyond the limit of "
+            f"{MAX_SIMULATION_SAMPLES:.0e}",
+            "shorten [[simulation]] duration, or set a longer time_step",
+        )
+
+    estimator = None
+    c_mat = None
+    poles: ComplexArray | None = None
+    if use_observer:
+        assert observer is not None
+        with provider_call(observer):
+            c_mat = np.asarray(observer.output_matrix(n, model.n_states), dtype=float)
+            obs_speed = observer.design_speed or speed
+        obs_plant = actuated_plant(model, obs_speed, actuator, scales, outputs=c_mat)
+        with provider_call(observer):
+            observer_gain = observer.design(obs_plant)
+            estimator = observer.estimator(obs_plant, dt, x0)
+        poles = closed_loop_eigenvalues(obs_plant.a.T, c_mat.T, observer_gain.T)
+
+    disturbance = None if b_g is None else (b_g, GUST_INPUTS)
+    plant = actuated_plant(model, speed, actuator, scales, outputs=c_mat, disturbance=disturbance)
+    # A diverging loop may overflow: finite_part() then cuts the record where it left the
+    # finite range, so the floating-point warnings on the way there carry no information.
+    # A stepped law is the controller's code running inside the loop: its failures name it.
+    stepped = contextlib.nullcontext() if isinstance(law, StaticGain) else provider_call(controller)
+    with np.errstate(over="ignore", invalid="ignore"), stepped:
+        response = simulate(
+            plant,
+            law,
+            x0,
+            time_step=dt,
+            duration=settings.duration,
+            disturbance=signal,
+            estimator=estimator,
+        )
+    response, overflow_at = finite_part(response)
+    result = SimulationResult(
+        name=settings.name,
+        speed=speed,
+        speed_ratio=speed_ratio,
+        mach=scales.mach(speed),
+        mass_ratio=model.section.mass_ratio,
+        response=response,
+        power=np.zeros(0),
+        hinge_power=np.zeros(0),
+        power_coefficient=np.zeros(0),
+        t1=0.0,
+        t2=None,
+        average_power=0.0,
+        average_hinge_power=0.0,
+        aerodynamic_hinge_moment=np.zeros(0),
+        average_aerodynamic_power=0.0,
+        scales=scales,
+        closed_loop=closed_loop,
+        observer_poles=poles,
+        dof=n,
+        input_names=plant.input_names,
+        limits=plant.limits,
+        surfaces=plant.surfaces,
+        forced_until=forced_until,
+        overflow_at=overflow_at,
+    )
+    return _with_metrics(result, model, plant.a, plant.b_u, actuator, b_g, signal)
+
+
+def _with_metrics(
+    result: SimulationResult,
+    model: AeroelasticModel,
+    a: FloatArray,
+    b: FloatArray,
+    actuator: ActuatorProvider,
+    b_g: FloatArray | None,
+    signal: Signal | None,
+) -> SimulationResult:
+    """The result with its powers, averaging window and aerodynamic hinge moment."""
+    response, scales, speed = result.response, result.scales, result.speed
+    beta, beta_rate = result.flap, result.flap_rate
+    moment = result.hinge_moment
+    hinge_power = moment * beta_rate
+    with provider_call(actuator):
+        power = np.asarray(actuator.power(moment, beta, beta_rate, model.section, scales))
+    # Step averages for Eq. (17): with H̄ held over a step, the actuator's power evaluated at
+    # the step's mean deflection and mean rate is exact for P̄ = H̄β' and for P̄ ∝ ββ' (Eq. 21).
+    step = response.time_step
+    beta_mid = 0.5 * (beta[1:] + beta[:-1])
+    rate_mid = np.diff(beta) / step
+    with provider_call(actuator):
+        step_power = np.asarray(
+            actuator.power(moment[:-1], beta_mid, rate_mid, model.section, scales)
+        )
+        directions = np.asarray(actuator.force_directions(model.dof), dtype=float)
+        extra: dict[str, float | bool | None] = dict(
+            actuator.metrics(beta, beta_rate, model.section, scales)
+        )
+    step_hinge_power = moment[:-1] * rate_mid
+    mu = model.section.mass_ratio
+    t1, t2 = response_window(response.time, response.states[:, 1])
+    t_end = t2 if t2 is not None else float(response.time[-1])
+    if model.dof == len(DOF_NAMES):
+        aero_moment = aerodynamic_hinge_moment(
+            model,
+            a,
+            b,
+            directions.reshape(model.dof, -1),
+            response.time,
+            response.states,
+            response.actuator_moment,
+            DOF_NAMES.index("flap"),
+            None if b_g is None or signal is None else (b_g, signal),
+        )
+    else:
+        aero_moment = np.zeros_like(response.time)
+    aero_power = aero_moment * beta_rate
+    return dataclasses.replace(
+        result,
+        power=power,
+        hinge_power=hinge_power,
+        power_coefficient=power * math.pi * mu / (2.0 * speed**2),
+        t1=t1,
+        t2=t2,
+        average_power=average_positive_step_power(response.time, step_power, t1, t_end),
+        average_hinge_power=average_positive_step_power(response.time, step_hinge_power, t1, t_end),
+        aerodynamic_hinge_moment=aero_moment,
+        average_aerodynamic_power=average_positive_power(response.time, aero_power, t1, t_end),
+        extra=extra,
+    )
+
+
+__all__ = ["run_simulation"]

@@ -689,3 +689,35 @@ def test_two_surface_moving_inputs_are_refused(plant: tuple[AeroelasticModel, fl
         timeloop.simulate(
             both, StaticGain(np.zeros((2, 18))), np.zeros(18), time_step=0.1, duration=1.0
         )
+
+
+def test_the_plugin_guide_examples_run(
+    plant: tuple[AeroelasticModel, float], flap: FlapActuator
+) -> None:
+    """docs/plugins.md's actuator, stepped-law controller and observer examples, run through
+    run_simulation: the guide shows code that works with today's contracts."""
+    import re
+    from pathlib import Path
+
+    guide = (Path(__file__).parents[1] / "docs" / "plugins.md").read_text()
+    section = guide[guide.index("### `actuator`, `controller`, `observer`") :]
+    namespace: dict[str, object] = {}
+    for block in re.findall(r"```python\n(.*?)```", section, re.S):
+        exec(block, namespace)
+    model, vf = plant
+    sim = _settings(CASE_I, duration=20.0)
+    stepped = run_simulation(
+        model, 0.9 * vf, sim, flap, namespace["Cautious"](), namespace["MeasureAll"](), PAPER_SCALES
+    )  # type: ignore[operator]
+    assert stepped.response.estimates is not None and stepped.outcome != "diverged"
+    no_surface = run_simulation(
+        model,
+        0.9 * vf,
+        sim,
+        namespace["PitchMoment"](),
+        namespace["Cautious"](),
+        None,
+        PAPER_SCALES,
+    )  # type: ignore[operator]
+    assert no_surface.surfaces == (None,)
+    assert np.max(np.abs(no_surface.hinge_moment)) <= 2e-3

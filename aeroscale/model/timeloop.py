@@ -215,6 +215,28 @@ def _disturbance_steps(
     return w, dist_x, int(active[-1]) + 1 if active.size else 0
 
 
+def _stops(
+    u: float, code: int, p_b: float, p_r: float, g_b: float, g_r: float, bm: float, rm: float
+) -> tuple[float, int, float]:
+    """The surface input's command against its rate and deflection stops (module docstring,
+    2.–3.): β_{k+1} = p_b + g_b u and β'_{k+1} = p_r + g_r u. The rate limit first, then the
+    deflection (it has priority): a command that would carry β past β_max lands the surface on
+    its stop at the next sample. Returns the command, the saturation bits and the landing
+    side (±1, or 0 for none)."""
+    landing = 0.0
+    lo_b, hi_b = (-bm - p_b) / g_b, (bm - p_b) / g_b
+    lo_r, hi_r = (-rm - p_r) / g_r, (rm - p_r) / g_r
+    if u < lo_r:
+        u, code = lo_r, code | SAT_RATE
+    elif u > hi_r:
+        u, code = hi_r, code | SAT_RATE
+    if u < lo_b:
+        u, code, landing = lo_b, (code & ~SAT_RATE) | SAT_DEFLECTION, -1.0
+    elif u > hi_b:
+        u, code, landing = hi_b, (code & ~SAT_RATE) | SAT_DEFLECTION, 1.0
+    return u, code, landing
+
+
 def _single_surface_static(
     plant: Plant,
     law: StaticGain,
@@ -341,18 +363,7 @@ def _single_surface_static(
             continue
         landing = 0.0
         if limits is not None:
-            lo_b, hi_b = (-bm - p_b) / g_b, (bm - p_b) / g_b
-            lo_r, hi_r = (-rm - p_r) / g_r, (rm - p_r) / g_r
-            # The rate limit first, then the deflection (it has priority): a command that
-            # would carry β past β_max lands the flap on its stop at the next sample.
-            if u < lo_r:
-                u, code = lo_r, code | SAT_RATE
-            elif u > hi_r:
-                u, code = hi_r, code | SAT_RATE
-            if u < lo_b:
-                u, code, landing = lo_b, (code & ~SAT_RATE) | SAT_DEFLECTION, -1.0
-            elif u > hi_b:
-                u, code, landing = hi_b, (code & ~SAT_RATE) | SAT_DEFLECTION, 1.0
+            u, code, landing = _stops(u, code, p_b, p_r, g_b, g_r, bm, rm)
         act = -hm if u < -hm else (hm if u > hm else u)
         commanded[k] = cmd
         moment[k] = act
@@ -528,18 +539,7 @@ def _general(
                 applied[s] = u_eq
                 estimator.predict(applied)
             continue
-        landing = 0.0
-        bits = int(code[s])
-        lo_b, hi_b = (-bm - p_b) / g_b, (bm - p_b) / g_b
-        lo_r, hi_r = (-rm - p_r) / g_r, (rm - p_r) / g_r
-        if us < lo_r:
-            us, bits = lo_r, bits | SAT_RATE
-        elif us > hi_r:
-            us, bits = hi_r, bits | SAT_RATE
-        if us < lo_b:
-            us, bits, landing = lo_b, (bits & ~SAT_RATE) | SAT_DEFLECTION, -1.0
-        elif us > hi_b:
-            us, bits, landing = hi_b, (bits & ~SAT_RATE) | SAT_DEFLECTION, 1.0
+        us, bits, landing = _stops(us, int(code[s]), p_b, p_r, g_b, g_r, bm, rm)
         act = min(max(us, -float(hm[s])), float(hm[s]))
         moment[k] = u
         moment[k, s] = act

@@ -721,3 +721,42 @@ def test_the_plugin_guide_examples_run(
     )  # type: ignore[operator]
     assert no_surface.surfaces == (None,)
     assert np.max(np.abs(no_surface.hinge_moment)) <= 2e-3
+
+
+def test_a_failing_stepped_law_or_estimator_names_its_plugin(
+    plant: tuple[AeroelasticModel, float], flap: FlapActuator
+) -> None:
+    """Provider code called inside the time loop goes through provider_call: a bug in a
+    stepped law's step() or an estimator's predict() is a plugin error naming the section."""
+    from aeroscale_estimation.kalman import KalmanObserver
+
+    from aeroscale.errors import PluginError
+
+    class Broken(_GainAsStepped):
+        def step(self, estimate: np.ndarray) -> np.ndarray:
+            raise ZeroDivisionError("bug in step")
+
+    class BrokenLqr(LqrController):
+        kind = "broken-lqr"
+
+        def design(self, plant: Plant) -> SteppedLaw:  # type: ignore[override]
+            return Broken(np.zeros((1, plant.n_states)))
+
+    class BrokenKalman(KalmanObserver):
+        kind = "broken-kalman"
+
+        def estimator(self, plant: Plant, time_step: float, initial_state: np.ndarray):  # type: ignore[no-untyped-def]
+            inner = super().estimator(plant, time_step, initial_state)
+
+            def predict(control: np.ndarray) -> None:
+                raise RuntimeError("bug in predict")
+
+            inner.predict = predict  # type: ignore[method-assign]
+            return inner
+
+    model, vf = plant
+    sim = _settings(CASE_I, duration=1.0)
+    with pytest.raises(PluginError, match=r"\[controller\] broken-lqr failed: ZeroDivisionError"):
+        run_simulation(model, vf, sim, flap, BrokenLqr(), None, PAPER_SCALES)
+    with pytest.raises(PluginError, match=r"\[observer\] broken-kalman failed: RuntimeError"):
+        run_simulation(model, vf, sim, flap, LqrController(), BrokenKalman(), PAPER_SCALES)

@@ -16,7 +16,6 @@ with negative power neglected.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 
@@ -29,7 +28,16 @@ from aeroscale.case.simulation import (
     PitchStepDisturbance,
     SimulationSettings,
 )
-from aeroscale.contracts import DOF_NAMES, ComplexArray, FloatArray, StaticGain, linear_gain
+from aeroscale.contracts import (
+    DOF_NAMES,
+    ComplexArray,
+    DiscretePlant,
+    FloatArray,
+    StateEstimator,
+    StaticGain,
+    SteppedLaw,
+    linear_gain,
+)
 from aeroscale.engine import provider_call
 from aeroscale.errors import AnalysisError
 from aeroscale.model.discrete import closed_loop_eigenvalues, default_time_step
@@ -46,6 +54,39 @@ from aeroscale.model.timeloop import finite_part, simulate
 from aeroscale.providers import ActuatorProvider, ControllerProvider, ObserverProvider
 from aeroscale.resources import MAX_SIMULATION_SAMPLES
 from aeroscale.results import SimulationResult
+
+
+class _GuardedEstimator:
+    """An observer's estimator whose calls from inside the time loop name the observer when
+    they fail (``provider_call``)."""
+
+    def __init__(self, estimator: StateEstimator, observer: ObserverProvider):
+        self.estimator, self.observer = estimator, observer
+
+    def update(self, measurement: FloatArray) -> FloatArray:
+        with provider_call(self.observer):
+            return self.estimator.update(measurement)
+
+    def predict(self, control: FloatArray) -> None:
+        with provider_call(self.observer):
+            self.estimator.predict(control)
+
+
+class _GuardedLaw(SteppedLaw):
+    """A controller's stepped law whose calls from inside the time loop name the controller
+    when they fail (``provider_call``)."""
+
+    def __init__(self, law: SteppedLaw, controller: ControllerProvider):
+        self.law, self.controller = law, controller
+        self.gain = law.gain
+
+    def start(self, plant: DiscretePlant, initial_estimate: FloatArray) -> None:
+        with provider_call(self.controller):
+            self.law.start(plant, initial_estimate)
+
+    def step(self, estimate: FloatArray) -> FloatArray:
+        with provider_call(self.controller):
+            return self.law.step(estimate)
 
 
 def _gust_length(dist: GustDisturbance, scales: Scales) -> float:
@@ -147,16 +188,16 @@ def run_simulation(
         obs_plant = actuated_plant(model, obs_speed, actuator, scales, outputs=c_mat)
         with provider_call(observer):
             observer_gain = observer.design(obs_plant)
-            estimator = observer.estimator(obs_plant, dt, x0)
+            estimator = _GuardedEstimator(observer.estimator(obs_plant, dt, x0), observer)
         poles = closed_loop_eigenvalues(obs_plant.a.T, c_mat.T, observer_gain.T)
 
     disturbance = None if b_g is None else (b_g, GUST_INPUTS)
     plant = actuated_plant(model, speed, actuator, scales, outputs=c_mat, disturbance=disturbance)
     # A diverging loop may overflow: finite_part() then cuts the record where it left the
     # finite range, so the floating-point warnings on the way there carry no information.
-    # A stepped law is the controller's code running inside the loop: its failures name it.
-    stepped = contextlib.nullcontext() if isinstance(law, StaticGain) else provider_call(controller)
-    with np.errstate(over="ignore", invalid="ignore"), stepped:
+    if not isinstance(law, StaticGain):
+        law = _GuardedLaw(law, controller)
+    with np.errstate(over="ignore", invalid="ignore"):
         response = simulate(
             plant,
             law,

@@ -25,6 +25,14 @@ The observer (Kalman–Bucy) Riccati equation of Eqs. (14)–(15),
     A Q + Q Aᵀ − Q Cᵀ V₂⁻¹ C Q + V₁ = 0,      K = Q Cᵀ V₂⁻¹,
 
 is the dual problem: ``potter_care(A.T, C.T, V1, V2, dual=True)``.
+
+Why not ``scipy.linalg.solve_continuous_are`` (measured on the 18-state paper plant, CPU
+medians, one BLAS thread, at a load of ~9 on 2 cores): the same P to 3e-12–6e-12 relative
+(tests/test_riccati.py compares them), in 0.95–1.0 ms against SciPy's 2.0–2.2 ms — the
+controller is designed at every speed of the closed-loop root locus — and, for the paper's
+V₁ = 0 observer exactly at the flutter speed, this refuses the Hamiltonian with eigenvalues on
+the imaginary axis with a message naming the remedy, where SciPy returns a matrix without a
+word. It is also the method of the paper (Eq. 11).
 """
 
 from __future__ import annotations

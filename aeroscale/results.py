@@ -246,7 +246,7 @@ class SimulationResult:
     #: t̄ at which a forcing disturbance (a gust) ends; ``None`` for initial conditions.
     forced_until: float | None = None
     #: t̄ at which the response left the finite range and its record was cut (see
-    #: :func:`finite_part`); ``None`` when it did not.
+    #: :func:`aeroscale.model.metrics.finite_part`); ``None`` when it did not.
     overflow_at: float | None = None
 
     # -- convenience views -------------------------------------------------------------------

@@ -46,11 +46,12 @@ from aeroscale.model.metrics import (
     aerodynamic_hinge_moment,
     average_positive_power,
     average_positive_step_power,
+    finite_part,
     response_window,
 )
 from aeroscale.model.section import Scales
 from aeroscale.model.statespace import AeroelasticModel
-from aeroscale.model.timeloop import finite_part, simulate
+from aeroscale.model.timeloop import simulate
 from aeroscale.providers import ActuatorProvider, ControllerProvider, ObserverProvider
 from aeroscale.resources import MAX_SIMULATION_SAMPLES
 from aeroscale.results import SimulationResult

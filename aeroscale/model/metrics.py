@@ -1,4 +1,5 @@
-"""Metrics of a simulated response: the averaging window, average powers, the air's hinge moment.
+"""Metrics of a simulated response: its finite part, the averaging window, average powers, the
+air's hinge moment.
 
 The average power of Eq. (17) is taken over [t̄₁, t̄₂] — t̄₁ the time of the pitch maximum, t̄₂
 the time after which |α| stays below 10% of it — with negative power (energy returned by the
@@ -7,14 +8,54 @@ flow) neglected. The aerodynamic hinge moment is H̄_a = 2(V̄²/πμ) C_h (Eq. 
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from aeroscale.contracts import FloatArray
+from aeroscale.errors import AnalysisError
 from aeroscale.model.gust import Signal
 from aeroscale.model.statespace import AeroelasticModel
+from aeroscale.model.timeloop import TimeResponse
 
 #: Fraction of the pitch maximum that defines t̄₂ (Eq. 17: "reduced by 90%").
 DECAY_FRACTION = 0.1
+#: A state beyond this magnitude has left any physical meaning (ξ, α, β are O(1) at most) and
+#: is a step or two from overflowing to inf: the response is cut there.
+OVERFLOW = 1e100
+
+
+def finite_part(response: TimeResponse) -> tuple[TimeResponse, float | None]:
+    """The response up to its last sample with every value finite and below ``OVERFLOW``,
+    and the time t̄ it was cut at (``None`` when it was not): a diverging loop overflows
+    floats in finite time, and metrics of inf or NaN mean nothing."""
+    columns = [response.states, response.commanded, response.actuator_moment]
+    if response.estimates is not None:
+        columns.append(response.estimates)
+    values = np.hstack(columns)
+    bad = ~np.all(np.isfinite(values) & (np.abs(values) < OVERFLOW), axis=1)
+    if not bad.any():
+        return response, None
+    cut = int(np.argmax(bad))
+    if cut < 2:
+        raise AnalysisError(
+            "the simulated response overflows within one step",
+            "lower speed_ratios or time_step",
+        )
+    keep = slice(0, cut)
+    return (
+        dataclasses.replace(
+            response,
+            time=response.time[keep],
+            states=response.states[keep],
+            estimates=None if response.estimates is None else response.estimates[keep],
+            commanded=response.commanded[keep],
+            actuator_moment=response.actuator_moment[keep],
+            stop_moment=response.stop_moment[keep],
+            saturation=response.saturation[keep],
+        ),
+        float(response.time[cut]),
+    )
 
 
 def response_window(time: FloatArray, pitch: FloatArray) -> tuple[float, float | None]:
@@ -133,8 +174,10 @@ def aerodynamic_hinge_moment(
 
 __all__ = [
     "DECAY_FRACTION",
+    "OVERFLOW",
     "aerodynamic_hinge_moment",
     "average_positive_power",
     "average_positive_step_power",
+    "finite_part",
     "response_window",
 ]

@@ -50,7 +50,6 @@ the same arithmetic input by input, and tests/test_simulation.py checks the two 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -78,10 +77,6 @@ SAT_DEFLECTION = 2
 SAT_RATE = 4
 SAT_STOP = 8
 SAT_IMPULSE = 16
-
-#: A state beyond this magnitude has left any physical meaning (ξ, α, β are O(1) at most) and
-#: is a step or two from overflowing to inf: the response is cut there.
-OVERFLOW = 1e100
 
 
 @dataclass(frozen=True)
@@ -587,48 +582,13 @@ def _general(
     )
 
 
-def finite_part(response: TimeResponse) -> tuple[TimeResponse, float | None]:
-    """The response up to its last sample with every value finite and below ``OVERFLOW``,
-    and the time t̄ it was cut at (``None`` when it was not): a diverging loop overflows
-    floats in finite time, and metrics of inf or NaN mean nothing."""
-    columns = [response.states, response.commanded, response.actuator_moment]
-    if response.estimates is not None:
-        columns.append(response.estimates)
-    values = np.hstack(columns)
-    bad = ~np.all(np.isfinite(values) & (np.abs(values) < OVERFLOW), axis=1)
-    if not bad.any():
-        return response, None
-    cut = int(np.argmax(bad))
-    if cut < 2:
-        raise AnalysisError(
-            "the simulated response overflows within one step",
-            "lower speed_ratios or time_step",
-        )
-    keep = slice(0, cut)
-    return (
-        dataclasses.replace(
-            response,
-            time=response.time[keep],
-            states=response.states[keep],
-            estimates=None if response.estimates is None else response.estimates[keep],
-            commanded=response.commanded[keep],
-            actuator_moment=response.actuator_moment[keep],
-            stop_moment=response.stop_moment[keep],
-            saturation=response.saturation[keep],
-        ),
-        float(response.time[cut]),
-    )
-
-
 __all__ = [
     "LIMIT_MARGIN",
-    "OVERFLOW",
     "SAT_DEFLECTION",
     "SAT_HINGE",
     "SAT_IMPULSE",
     "SAT_RATE",
     "SAT_STOP",
     "TimeResponse",
-    "finite_part",
     "simulate",
 ]

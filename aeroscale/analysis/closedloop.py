@@ -11,10 +11,12 @@ from typing import Any
 import numpy as np
 
 from aeroscale.analysis.openloop import Aeroelastic
+from aeroscale.analysis.plant import actuated_plant, design_gain
+from aeroscale.analysis.simulate import run_simulation
 from aeroscale.case.model import Case
 from aeroscale.errors import AnalysisError
 from aeroscale.model import stability as st
-from aeroscale.model.simulation import closed_loop_eigenvalues, run_simulation
+from aeroscale.model.discrete import closed_loop_eigenvalues
 from aeroscale.model.statespace import AeroelasticModel
 from aeroscale.providers import (
     ActuatorProvider,
@@ -73,11 +75,9 @@ def closed_loop(
     flutter_speed = ol.flutter.speed
     mach = ol.locus_mach
     model = system.model(mach)
-    with provider_call(actuator):
-        directions = actuator.force_directions(model.dof)
     with provider_call(controller):
         design_speed = controller.design_speed
-    b = model.input_matrix(directions)
+    b = actuated_plant(model, ol.locus.speeds[0], actuator, case.scales).b_u
     notes: list[str] = []
     if ol.method != "p":
         # The plant is the RFA state space; its own neutral point is the p-method V̄_F.
@@ -96,9 +96,7 @@ def closed_loop(
         return (mach if mach_dependent else flight, mach if mach_dependent else None, flight)
 
     def gain_at(speed: float) -> FloatArray:
-        design = design_speed or speed
-        with provider_call(controller):
-            return np.atleast_2d(controller.design(model.system_matrix(design), b))
+        return design_gain(model, speed, actuator, controller, case.scales)
 
     ratios = sorted({r for sim in case.simulations for r in sim.speed_ratios} or {1.0})
     rows = []

@@ -401,7 +401,7 @@ def _resolve_simulations(
         return []
     if not entries:
         return []
-    from aeroscale.model.simulation import SimulationSettings
+    from aeroscale.case.simulation import SimulationSettings
 
     out = []
     names: set[str] = set()

@@ -22,6 +22,7 @@ BUILTIN_PLUGINS = (
     "aeroscale_actuators.flap",
     "aeroscale_actuators.pzt",
     "aeroscale_control.lqr",
+    "aeroscale_control.mpc",
     "aeroscale_estimation.kalman",
     "aeroscale_rerun.recorder",
     "aeroscale_figures.figures",

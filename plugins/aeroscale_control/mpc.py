@@ -308,7 +308,7 @@ class MpcLaw(SteppedLaw):
             m = self._m
             shifted[: self._nu - m] = self._last[m : self._nu]
             solver.warm_start(x=shifted)
-        result = solver.solve()
+        result = solver.solve(raise_error=False)  # the status is checked below
         self.solves += 1
         status = str(result.info.status)
         if status not in ("solved", "solved inaccurate"):

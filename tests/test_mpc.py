@@ -381,3 +381,17 @@ def test_bad_horizon_in_a_case_names_the_key(tmp_path: object) -> None:
     with pytest.raises(CaseError) as caught:
         load_case_text(text, "mpc.toml", ROOT / "cases" / "presente2001" / "mpc.toml")
     assert "horizon" in str(caught.value) and "controller" in str(caught.value)
+
+
+def test_a_solver_that_stops_short_falls_back_within_the_limits(at_flutter: DiscretePlant) -> None:
+    x0 = pitch_step(at_flutter.plant.n_states, 1.5)
+    law = make_law(at_flutter, x0)
+    law._solver.update_settings(max_iter=1)  # OSQP stops at its iteration limit
+    lo, hi = law.first_move_bounds(x0)
+    u = law.step(x0)
+    assert law.fallbacks == 1
+    assert lo <= u[0] <= hi and abs(u[0]) <= TIGHT.hinge_moment
+    assert float(loop_map(float(u[0]), x0, at_flutter, TIGHT)) == u[0]
+    overflowed = np.full(at_flutter.plant.n_states, np.inf)
+    assert law.step(overflowed) == pytest.approx([0.0])  # a diverged run's last samples
+    assert law.fallbacks == 2

@@ -59,6 +59,8 @@ FIRST_STEP_MARGIN = 1e-9
 #: ½·c·s̃² beside the exact penalty ρ·s̃ on each slack: it keeps the QP strictly convex (OSQP's
 #: ADMM converges slowly on the otherwise linear slack part) and leaves the penalty exact.
 SLACK_CURVATURE = 100.0
+#: OSQP's infinity (``osqp.constant("OSQP_INFTY")``): bounds beyond it are no bounds.
+OSQP_INFINITY = 1e30
 
 
 class MpcSettings(LqrSettings):
@@ -134,6 +136,7 @@ class MpcLaw(SteppedLaw):
         self.prediction: Prediction | None = None
         self.solves = 0
         self.slack_steps = 0
+        self.fallbacks = 0
         self._solver: Any = None
 
     # -- setup -----------------------------------------------------------------------------
@@ -257,8 +260,8 @@ class MpcLaw(SteppedLaw):
             p,
             np.zeros(nu + n_soft),
             a,
-            np.maximum(self._l_fixed, -1e30),
-            np.minimum(self._u_fixed, 1e30),
+            np.maximum(self._l_fixed, -OSQP_INFINITY),
+            np.minimum(self._u_fixed, OSQP_INFINITY),
             verbose=False,
             warm_starting=True,
             polishing=False,  # the first move is clipped exactly; polishing doubled the cost
@@ -287,8 +290,18 @@ class MpcLaw(SteppedLaw):
         return lo, hi
 
     def plan(self, estimate: FloatArray) -> FloatArray:
-        """The optimal moves U = {u₀ … u_{N−1}}, shape (N, m), from x̂ (the QP each sample)."""
+        """The optimal moves U = {u₀ … u_{N−1}}, shape (N, m), from x̂ (the QP each sample).
+
+        If OSQP stops short (iteration limit, or data past floating point once a run has
+        diverged), the plan is the discrete LQR move clipped into the first move's bounds, then
+        nothing: still within every limit at the next sample (counted in ``fallbacks``).
+        """
         x = np.asarray(estimate, dtype=float)
+        self.solves += 1
+        if not np.all(np.isfinite(x)):
+            self.fallbacks += 1
+            return np.zeros((self.horizon, self._m))
+        bounds = self.first_move_bounds(x) if self.first_hard else None
         q = np.concatenate([2.0 * (self.linear @ x), self._q_slack])
         free = self.soft_free @ x
         n_soft = self.n_soft
@@ -296,12 +309,11 @@ class MpcLaw(SteppedLaw):
         upper = self._u_fixed.copy()
         lower[self._nu : self._nu + n_soft] -= free
         upper[self._nu + n_soft : self._nu + 2 * n_soft] -= free
-        if self.first_hard:
-            lo, hi = self.first_move_bounds(x)
+        if bounds is not None:
             s0 = float(self.scale_u[0])
-            lower[0], upper[0] = lo / s0, hi / s0
+            lower[0], upper[0] = bounds[0] / s0, bounds[1] / s0
         solver = self._solver
-        solver.update(q=q, l=np.maximum(lower, -1e30), u=np.minimum(upper, 1e30))
+        solver.update(q=q, l=np.maximum(lower, -OSQP_INFINITY), u=np.minimum(upper, OSQP_INFINITY))
         if self._last is not None:
             # Shift the previous plan by one sample (the receding horizon's natural guess).
             shifted = self._last.copy()
@@ -309,20 +321,24 @@ class MpcLaw(SteppedLaw):
             shifted[: self._nu - m] = self._last[m : self._nu]
             solver.warm_start(x=shifted)
         result = solver.solve(raise_error=False)  # the status is checked below
-        self.solves += 1
-        status = str(result.info.status)
-        if status not in ("solved", "solved inaccurate"):
-            raise AnalysisError(
-                f"the mpc QP was not solved at sample {self.solves} (OSQP: {status})",
-                "raise [controller] tolerance, or shorten horizon",
-            )
         z = np.asarray(result.x, dtype=float)
+        if str(result.info.status) not in ("solved", "solved inaccurate") or not np.all(
+            np.isfinite(z)
+        ):
+            self.fallbacks += 1
+            self._last = None
+            assert self.discrete_gain is not None
+            moves = np.zeros((self.horizon, self._m))
+            moves[0] = np.clip(-(self.discrete_gain @ x), -self.moment_limit, self.moment_limit)
+            if bounds is not None:
+                moves[0, 0] = min(max(moves[0, 0], bounds[0]), bounds[1])
+            return moves
         self._last = z
         if n_soft and float(np.max(z[self._nu :])) > 10.0 * self.tolerance:
             self.slack_steps += 1
         moves = z[: self._nu] * self.scale_u
-        if self.first_hard:
-            moves[0] = min(max(moves[0], lo), hi)  # OSQP's tolerance, removed exactly
+        if bounds is not None:
+            moves[0] = min(max(moves[0], bounds[0]), bounds[1])  # OSQP's tolerance, removed
         return moves.reshape(self.horizon, self._m)
 
     def step(self, estimate: FloatArray) -> FloatArray:

@@ -29,8 +29,8 @@ from pydantic import ValidationError
 
 from aeroscale.contracts import ActuatorLimits, DiscretePlant, Plant, state_names
 from aeroscale.errors import CaseError
+from aeroscale.model.discrete import zoh
 from aeroscale.model.riccati import potter_care
-from aeroscale.model.simulation import zoh
 from aeroscale.model.statespace import AeroelasticModel
 from tests._control_plant import PAPER_SCALES, flutter_speed, paper_model
 
@@ -189,8 +189,8 @@ def test_unconstrained_mpc_is_the_discrete_lqr(at_flutter: DiscretePlant) -> Non
 
 def test_linear_gain_is_the_continuous_lqr(at_flutter: DiscretePlant) -> None:
     controller = MpcController(MpcSettings())
-    law = controller.law(at_flutter.plant)
-    k = controller.design(at_flutter.plant.a, at_flutter.plant.b_u)
+    law = controller.design(at_flutter.plant)
+    k = controller.lqr.gain(at_flutter.plant.a, at_flutter.plant.b_u)
     assert law.gain == pytest.approx(k, rel=1e-12)
     law.start(at_flutter, np.zeros(at_flutter.plant.n_states))
     # The sampled unconstrained loop's eigenvalues are those of the linear analysis, to O(Δt̄).

@@ -48,7 +48,9 @@ import scipy.sparse
 
 from aeroscale import hookimpl
 from aeroscale.contracts import ActuatorLimits, DiscretePlant, FloatArray, Plant, SteppedLaw
-from aeroscale.errors import AnalysisError
+from aeroscale.errors import AnalysisError, Problem
+from aeroscale.model.discrete import zoh
+from aeroscale.providers import CaseContext, ControllerProvider
 from aeroscale.settings import Settings, setting
 from aeroscale_control._qp import Prediction, condense, discrete_lqr, sampled_cost
 from aeroscale_control.lqr import LqrController, LqrSettings
@@ -144,14 +146,15 @@ class MpcLaw(SteppedLaw):
     def start(self, plant: DiscretePlant, initial_estimate: FloatArray) -> None:
         import osqp  # lazy: 0.2 s of import that only an MPC run needs
 
-        from aeroscale.model.simulation import zoh
-
         true = plant.plant
         model = self.model or true
         dt = plant.time_step
-        if self.model is None:
+        same = model is true or (
+            np.array_equal(model.a, true.a) and np.array_equal(model.b_u, true.b_u)
+        )
+        if same:
             phi, gamma = plant.phi, plant.gamma_u
-        else:
+        else:  # designed at another speed: predict with the design plant, sampled alike
             phi, gamma = zoh(model.a, model.b_u, dt)
         n, m = gamma.shape
         cost = sampled_cost(model.a, model.b_u, self.state_weight, self.control_weight, dt)
@@ -348,8 +351,12 @@ class MpcLaw(SteppedLaw):
         return np.clip(u0, -self.moment_limit, self.moment_limit)
 
 
-class MpcController(LqrController):
-    """Model-predictive control with the LQR cost, OSQP each sample, limits by construction."""
+class MpcController(ControllerProvider):
+    """Model-predictive control with the LQR cost, OSQP each sample, limits by construction.
+
+    The cost's keys and their checks are the lqr plugin's: its provider, built on these
+    settings (an :class:`MpcSettings` is an :class:`LqrSettings`), does that part.
+    """
 
     kind: ClassVar[str] = "mpc"
     summary: ClassVar[str] = "Model-predictive control (OSQP), limits respected by construction"
@@ -357,20 +364,31 @@ class MpcController(LqrController):
 
     settings: MpcSettings
 
-    def law(self, plant: Plant, design: Plant | None = None) -> MpcLaw:
-        """The stepped law for ``plant`` (its inputs and limits); ``design``: the plant the
-        law predicts with, when designed at another speed."""
-        model = design or plant
-        n = model.n_states
-        m = model.n_inputs
+    @property
+    def lqr(self) -> LqrController:
+        """The LQR of the same weights (the cost, its checks and the linear gain)."""
+        return LqrController(self.settings)
+
+    @property
+    def design_speed(self) -> float | None:
+        return self.settings.design_speed
+
+    def check(self, context: CaseContext) -> list[Problem]:
+        return self.lqr.check(context)
+
+    def design(self, plant: Plant) -> MpcLaw:
+        """The stepped law, predicting with ``plant`` (the plant at the design speed; the time
+        loop gives :meth:`MpcLaw.start` the one it simulates, with its limits)."""
+        lqr = self.lqr
+        n, m = plant.n_states, plant.n_inputs
         return MpcLaw(
-            self.design(model.a, model.b_u),
-            self.state_weight(n),
-            self.settings.cost_ratio * self.control_weight(m),
+            lqr.gain(plant.a, plant.b_u),
+            lqr.state_weight(n),
+            self.settings.cost_ratio * lqr.control_weight(m),
             horizon=self.settings.horizon,
             slack_penalty=self.settings.slack_penalty,
             tolerance=self.settings.tolerance,
-            model=design,
+            model=plant,
         )
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import itertools
+import json
 import math
 from typing import Any
 
@@ -33,6 +34,7 @@ from aeroscale.model.discrete import zoh
 from aeroscale.model.riccati import potter_care
 from aeroscale.model.statespace import AeroelasticModel
 from tests._control_plant import PAPER_SCALES, flutter_speed, paper_model
+from tests.conftest import ROOT
 
 E_BETA = np.array([[0.0], [0.0], [1.0]])
 DT = 0.04
@@ -374,7 +376,6 @@ def test_bad_settings_are_validation_errors(bad: dict[str, object]) -> None:
 
 def test_bad_horizon_in_a_case_names_the_key(tmp_path: object) -> None:
     from aeroscale.case.load import load_case_text
-    from tests.conftest import ROOT
 
     source = (ROOT / "cases" / "presente2001" / "full_scale_tight_limit.toml").read_text()
     text = source.replace('kind = "lqr"', 'kind = "mpc"\nhorizon = 0')
@@ -395,3 +396,47 @@ def test_a_solver_that_stops_short_falls_back_within_the_limits(at_flutter: Disc
     overflowed = np.full(at_flutter.plant.n_states, np.inf)
     assert law.step(overflowed) == pytest.approx([0.0])  # a diverged run's last samples
     assert law.fallbacks == 2
+
+
+# -- the shipped closed-loop cases under MPC (slow: a case each) -------------------------------
+
+CLOSED_LOOP_CASES = sorted(
+    p.stem
+    for p in (ROOT / "cases" / "presente2001").glob("*.toml")
+    if "[controller]" in p.read_text() and p.stem != "mpc_tight_limit"
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stem", CLOSED_LOOP_CASES)
+def test_mpc_stabilises_what_lqr_with_saturation_stabilises(stem: str) -> None:
+    """Each shipped closed-loop case with ``kind = "mpc"`` and its default settings: every
+    simulation LQR + saturation brings back (its frozen results document) the MPC brings back
+    too, within every limit; and at 1.05 V̄_F with 0.9° of pitch (case II) neither does
+    (docs/validation/mpc-vs-lqr.md: no horizon up to 80 samples did)."""
+    from aeroscale.case.load import load_case_text
+    from aeroscale.engine import run
+    from tests._golden import golden_path
+
+    folder = ROOT / "cases" / "presente2001"
+    text = f'schema = 1\nextends = "{stem}.toml"\n\n[controller]\nkind = "mpc"\n'
+    case = load_case_text(text, f"{stem}-mpc.toml", folder / f"{stem}-mpc.toml")
+    document = run(case).to_json()
+    lqr = json.loads(golden_path(folder / f"{stem}.toml").read_text())
+    limits = case.settings["actuator"]
+    pairs = list(zip(lqr["simulations"], document["simulations"], strict=True))
+    assert pairs
+    for with_lqr, with_mpc in pairs:
+        assert (with_lqr["name"], with_lqr["speed_ratio"]) == (
+            with_mpc["name"],
+            with_mpc["speed_ratio"],
+        )
+        if with_lqr["outcome"] == "decayed":
+            assert with_mpc["outcome"] == "decayed", (with_mpc["name"], with_mpc["speed_ratio"])
+        else:
+            assert with_mpc["outcome"] != "decayed" or with_lqr["observer"]
+        if "max_deflection" in limits:  # a flap: the stop model guarantees these
+            assert with_mpc["peak_flap"] <= limits["max_deflection"] * (1 + 1e-9)
+            assert with_mpc["peak_flap_rate"] <= limits["max_rate"] * (1 + 1e-9)
+        if "max_hinge_moment" in limits:
+            assert with_mpc["peak_hinge_moment"] <= limits["max_hinge_moment"] * (1 + 1e-9)

@@ -182,11 +182,11 @@ def test_unconstrained_mpc_is_the_discrete_lqr(at_flutter: DiscretePlant) -> Non
         u = law.step(x)
         expected = -np.asarray(k_ref) @ x
         assert abs(expected[0]) < 0.5 * TIGHT.hinge_moment
-        # OSQP's stopping test is relative to the largest linear cost, the slack penalty
-        # ρ = 1e3, so eps = 1e-9 resolves moves (in units of H̄_max) to about 1e-6.
-        assert u[0] == pytest.approx(expected[0], abs=3e-6 * TIGHT.hinge_moment)
+        # No constraint is active, so the law's plan is the unconstrained minimiser itself
+        # (no OSQP tolerance): equal to the DARE gain's move to rounding.
+        assert u[0] == pytest.approx(expected[0], rel=1e-9, abs=1e-15)
         x = at_flutter.phi @ x + at_flutter.gamma_u @ u
-    assert law.slack_steps == 0
+    assert law.slack_steps == 0 and law.unconstrained_steps == 50
 
 
 def test_linear_gain_is_the_continuous_lqr(at_flutter: DiscretePlant) -> None:
@@ -400,10 +400,14 @@ def test_a_solver_that_stops_short_falls_back_within_the_limits(at_flutter: Disc
 
 # -- the shipped closed-loop cases under MPC (slow: a case each) -------------------------------
 
+#: The shipped cases with simulations (their frozen LQR results say which), but the MPC's own.
 CLOSED_LOOP_CASES = sorted(
     p.stem
     for p in (ROOT / "cases" / "presente2001").glob("*.toml")
-    if "[controller]" in p.read_text() and p.stem != "mpc_tight_limit"
+    if p.stem != "mpc_tight_limit"
+    and json.loads(
+        (ROOT / "tests" / "fixtures" / "golden" / f"presente2001__{p.stem}.json").read_text()
+    )["simulations"]
 )
 
 

@@ -28,7 +28,10 @@ therefore stays feasible by construction:
    With several inputs the first sample's state constraints are softened like the others.
 
 **Equivalence with LQR.** With no active constraint the MPC is the discrete LQR of the sampled
-cost (tests/test_mpc.py checks the first move against scipy's DARE gain). The law's
+cost (tests/test_mpc.py checks it against python-control's ``dlqr``). Each sample first tries
+the unconstrained plan U* = −H⁻¹G x̂ (one product): when it meets every constraint it is the
+QP's solution, exactly, and OSQP is not called (near the equilibrium: the law is then the
+discrete LQR to rounding, not to OSQP's tolerance). The law's
 :attr:`~aeroscale.contracts.SteppedLaw.gain`, used by the closed-loop eigenvalue analysis before
 the sampling step is known, is the continuous LQR gain K of the same weights — the Δt̄ → 0 limit
 of that discrete gain K_d (they differ by O(Δt̄)). So the linear analysis describes the MPC's
@@ -139,6 +142,7 @@ class MpcLaw(SteppedLaw):
         self.solves = 0
         self.slack_steps = 0
         self.fallbacks = 0
+        self.unconstrained_steps = 0
         self._solver: Any = None
 
     # -- setup -----------------------------------------------------------------------------
@@ -227,7 +231,11 @@ class MpcLaw(SteppedLaw):
         n_soft = len(rows)
         self.n_soft = n_soft
         soft = np.array(rows).reshape(n_soft, nu)
+        self.soft = soft
         self.soft_free = np.array(free).reshape(n_soft, n)
+        # The unconstrained minimiser Ũ* = −H̃⁻¹ G̃ x: where it meets every constraint it is the
+        # QP's solution (a convex QP's unconstrained minimiser, when feasible, is optimal).
+        self.free_plan = -np.linalg.solve(hessian, self.linear)
         eye_s = scipy.sparse.identity(n_soft, format="csc")
         # z = {Ũ, s̃}: rows [Ũ box; soft + s̃ ≥ −1 − free x; soft − s̃ ≤ 1 − free x; s̃ ≥ 0].
         a = scipy.sparse.vstack(
@@ -315,6 +323,21 @@ class MpcLaw(SteppedLaw):
         if bounds is not None:
             s0 = float(self.scale_u[0])
             lower[0], upper[0] = bounds[0] / s0, bounds[1] / s0
+        plan = self.free_plan @ x
+        low0, high0 = (
+            (bounds[0] / float(self.scale_u[0]), bounds[1] / float(self.scale_u[0]))
+            if bounds is not None
+            else (-self._box[0], self._box[0])
+        )
+        if (
+            low0 <= plan[0] <= high0
+            and bool(np.all(np.abs(plan[1:]) <= self._box[1:]))
+            and bool(np.all(np.abs(self.soft @ plan + free) <= 1.0))
+        ):
+            # No constraint active: the discrete LQR's plan, exactly, without OSQP.
+            self.unconstrained_steps += 1
+            self._last = np.concatenate([plan, np.zeros(n_soft)])
+            return (plan * self.scale_u).reshape(self.horizon, self._m)
         solver = self._solver
         solver.update(q=q, l=np.maximum(lower, -OSQP_INFINITY), u=np.minimum(upper, OSQP_INFINITY))
         if self._last is not None:

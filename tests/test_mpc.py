@@ -444,3 +444,24 @@ def test_mpc_stabilises_what_lqr_with_saturation_stabilises(stem: str) -> None:
             assert with_mpc["peak_flap_rate"] <= limits["max_rate"] * (1 + 1e-9)
         if "max_hinge_moment" in limits:
             assert with_mpc["peak_hinge_moment"] <= limits["max_hinge_moment"] * (1 + 1e-9)
+
+
+def test_a_step_too_long_for_the_flap_is_an_analysis_error() -> None:
+    from aeroscale.errors import AnalysisError
+
+    plant = make_plant(1.0)
+    long = DiscretePlant(plant.plant, 2.0, *zoh(plant.plant.a, plant.plant.b_u, 2.0))  # Γβ' < 0
+    law = MpcController(MpcSettings()).design(plant.plant)
+    with pytest.raises(AnalysisError, match="does not move the flap forward"):
+        law.start(long, np.zeros(plant.plant.n_states))
+
+
+def test_designed_at_another_speed_predicts_with_the_design_plant() -> None:
+    simulated, design = make_plant(1.025), make_plant(1.0)
+    law = MpcController(MpcSettings()).design(design.plant)
+    x0 = pitch_step(simulated.plant.n_states, 0.05)
+    law.start(simulated, x0)
+    assert law.phi == pytest.approx(design.phi, rel=1e-12)  # the model's own sampling
+    lo, hi = law.first_move_bounds(x0)  # but the stop model is the simulated plant's
+    image = loop_map(np.linspace(-20, 20, 2001) * TIGHT.hinge_moment, x0, simulated, TIGHT)
+    assert (lo, hi) == pytest.approx((image.min(), image.max()), rel=1e-6)

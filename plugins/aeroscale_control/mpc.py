@@ -184,15 +184,18 @@ class MpcLaw(SteppedLaw):
                 self.state_limits.append(_Limit(true.dof + surface, lim.rate))
         self.first_hard = m == 1 and bool(self.state_limits) and true.surfaces[0] is not None
         if self.first_hard:
-            self._first_rows(true, limits[0])
+            self._first_rows(plant, limits[0])
         self._setup(osqp, pred, n, m)
 
-    def _first_rows(self, true: Plant, limit: Any) -> None:
-        """The free response and input column of β₁, β'₁ (the loop's stop model, 2.)."""
+    def _first_rows(self, sampled: DiscretePlant, limit: ActuatorLimits) -> None:
+        """The free response and input column of β₁, β'₁ (the loop's stop model, 2.), from
+        the simulated plant's own Φ, Γ (what the time loop applies), not the design model's."""
+        true = sampled.plant
         surface = true.surfaces[0]
         assert surface is not None
         fi, ri = surface, true.dof + surface
-        g_b, g_r = float(self.gamma[fi, 0]), float(self.gamma[ri, 0])
+        phi, gamma = sampled.phi, sampled.gamma_u
+        g_b, g_r = float(gamma[fi, 0]), float(gamma[ri, 0])
         if g_b <= 0.0 or g_r <= 0.0:
             raise AnalysisError(
                 f"the mpc law's input does not move the flap forward over a step "
@@ -201,8 +204,8 @@ class MpcLaw(SteppedLaw):
             )
         shrink = 1.0 - FIRST_STEP_MARGIN
         self._first = (
-            self.phi[fi],
-            self.phi[ri],
+            phi[fi],
+            phi[ri],
             g_b,
             g_r,
             limit.deflection * shrink,

@@ -50,7 +50,6 @@ the same arithmetic input by input, and tests/test_simulation.py checks the two 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -78,10 +77,6 @@ SAT_DEFLECTION = 2
 SAT_RATE = 4
 SAT_STOP = 8
 SAT_IMPULSE = 16
-
-#: A state beyond this magnitude has left any physical meaning (ξ, α, β are O(1) at most) and
-#: is a step or two from overflowing to inf: the response is cut there.
-OVERFLOW = 1e100
 
 
 @dataclass(frozen=True)
@@ -215,6 +210,28 @@ def _disturbance_steps(
     return w, dist_x, int(active[-1]) + 1 if active.size else 0
 
 
+def _stops(
+    u: float, code: int, p_b: float, p_r: float, g_b: float, g_r: float, bm: float, rm: float
+) -> tuple[float, int, float]:
+    """The surface input's command against its rate and deflection stops (module docstring,
+    2.–3.): β_{k+1} = p_b + g_b u and β'_{k+1} = p_r + g_r u. The rate limit first, then the
+    deflection (it has priority): a command that would carry β past β_max lands the surface on
+    its stop at the next sample. Returns the command, the saturation bits and the landing
+    side (±1, or 0 for none)."""
+    landing = 0.0
+    lo_b, hi_b = (-bm - p_b) / g_b, (bm - p_b) / g_b
+    lo_r, hi_r = (-rm - p_r) / g_r, (rm - p_r) / g_r
+    if u < lo_r:
+        u, code = lo_r, code | SAT_RATE
+    elif u > hi_r:
+        u, code = hi_r, code | SAT_RATE
+    if u < lo_b:
+        u, code, landing = lo_b, (code & ~SAT_RATE) | SAT_DEFLECTION, -1.0
+    elif u > hi_b:
+        u, code, landing = hi_b, (code & ~SAT_RATE) | SAT_DEFLECTION, 1.0
+    return u, code, landing
+
+
 def _single_surface_static(
     plant: Plant,
     law: StaticGain,
@@ -341,18 +358,7 @@ def _single_surface_static(
             continue
         landing = 0.0
         if limits is not None:
-            lo_b, hi_b = (-bm - p_b) / g_b, (bm - p_b) / g_b
-            lo_r, hi_r = (-rm - p_r) / g_r, (rm - p_r) / g_r
-            # The rate limit first, then the deflection (it has priority): a command that
-            # would carry β past β_max lands the flap on its stop at the next sample.
-            if u < lo_r:
-                u, code = lo_r, code | SAT_RATE
-            elif u > hi_r:
-                u, code = hi_r, code | SAT_RATE
-            if u < lo_b:
-                u, code, landing = lo_b, (code & ~SAT_RATE) | SAT_DEFLECTION, -1.0
-            elif u > hi_b:
-                u, code, landing = hi_b, (code & ~SAT_RATE) | SAT_DEFLECTION, 1.0
+            u, code, landing = _stops(u, code, p_b, p_r, g_b, g_r, bm, rm)
         act = -hm if u < -hm else (hm if u > hm else u)
         commanded[k] = cmd
         moment[k] = act
@@ -528,18 +534,7 @@ def _general(
                 applied[s] = u_eq
                 estimator.predict(applied)
             continue
-        landing = 0.0
-        bits = int(code[s])
-        lo_b, hi_b = (-bm - p_b) / g_b, (bm - p_b) / g_b
-        lo_r, hi_r = (-rm - p_r) / g_r, (rm - p_r) / g_r
-        if us < lo_r:
-            us, bits = lo_r, bits | SAT_RATE
-        elif us > hi_r:
-            us, bits = hi_r, bits | SAT_RATE
-        if us < lo_b:
-            us, bits, landing = lo_b, (bits & ~SAT_RATE) | SAT_DEFLECTION, -1.0
-        elif us > hi_b:
-            us, bits, landing = hi_b, (bits & ~SAT_RATE) | SAT_DEFLECTION, 1.0
+        us, bits, landing = _stops(us, int(code[s]), p_b, p_r, g_b, g_r, bm, rm)
         act = min(max(us, -float(hm[s])), float(hm[s]))
         moment[k] = u
         moment[k, s] = act
@@ -587,48 +582,13 @@ def _general(
     )
 
 
-def finite_part(response: TimeResponse) -> tuple[TimeResponse, float | None]:
-    """The response up to its last sample with every value finite and below ``OVERFLOW``,
-    and the time t̄ it was cut at (``None`` when it was not): a diverging loop overflows
-    floats in finite time, and metrics of inf or NaN mean nothing."""
-    columns = [response.states, response.commanded, response.actuator_moment]
-    if response.estimates is not None:
-        columns.append(response.estimates)
-    values = np.hstack(columns)
-    bad = ~np.all(np.isfinite(values) & (np.abs(values) < OVERFLOW), axis=1)
-    if not bad.any():
-        return response, None
-    cut = int(np.argmax(bad))
-    if cut < 2:
-        raise AnalysisError(
-            "the simulated response overflows within one step",
-            "lower speed_ratios or time_step",
-        )
-    keep = slice(0, cut)
-    return (
-        dataclasses.replace(
-            response,
-            time=response.time[keep],
-            states=response.states[keep],
-            estimates=None if response.estimates is None else response.estimates[keep],
-            commanded=response.commanded[keep],
-            actuator_moment=response.actuator_moment[keep],
-            stop_moment=response.stop_moment[keep],
-            saturation=response.saturation[keep],
-        ),
-        float(response.time[cut]),
-    )
-
-
 __all__ = [
     "LIMIT_MARGIN",
-    "OVERFLOW",
     "SAT_DEFLECTION",
     "SAT_HINGE",
     "SAT_IMPULSE",
     "SAT_RATE",
     "SAT_STOP",
     "TimeResponse",
-    "finite_part",
     "simulate",
 ]

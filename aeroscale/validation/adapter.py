@@ -1,0 +1,49 @@
+"""The one place the validation studies reach past the public entry points.
+
+The studies build modified copies of a case's section, loads and plant (alternative readings of
+the paper, never changes to the model), so they need the engine's system builder, the
+stability routines, the simulation loop and the plugins' classes. Those are internal and being
+restructured (issue 11); importing them here, and only here, keeps that merge to one file.
+"""
+
+from __future__ import annotations
+
+from aeroscale_actuators.flap import FlapActuator, FlapSettings
+from aeroscale_actuators.pzt import PztActuator
+from aeroscale_aero.dlm import DoubletLatticeAerodynamics
+from aeroscale_approx.roger import RogerApproximation, RogerSettings
+from aeroscale_estimation.kalman import KalmanObserver, KalmanSettings
+
+from aeroscale.engine import Aeroelastic, aeroelastic_system, flutter_at, open_loop, run
+from aeroscale.model import stability as st
+from aeroscale.model.section import TypicalSection
+from aeroscale.model.simulation import (
+    SimulationResult,
+    SimulationSettings,
+    average_positive_power,
+    run_simulation,
+)
+from aeroscale.model.statespace import AeroelasticModel
+
+__all__ = [
+    "Aeroelastic",
+    "AeroelasticModel",
+    "DoubletLatticeAerodynamics",
+    "FlapActuator",
+    "FlapSettings",
+    "KalmanObserver",
+    "KalmanSettings",
+    "PztActuator",
+    "RogerApproximation",
+    "RogerSettings",
+    "SimulationResult",
+    "SimulationSettings",
+    "TypicalSection",
+    "aeroelastic_system",
+    "average_positive_power",
+    "flutter_at",
+    "open_loop",
+    "run",
+    "run_simulation",
+    "st",
+]

@@ -77,7 +77,7 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
             ]
         )
 
-    table_27 = table(
+    similarity_table = table(
         [
             "model",
             "V̄/V̄_F",
@@ -102,11 +102,11 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
 
     pa = "ASM (paper: μ = 20.241, ζ = 0.000333, 360 deg/s)"
 
-    value_1677_28 = max(
+    similar_asm_deviation = max(
         r["dev_plunge"] for r in similarity["rows"] if r["label"].startswith("similar")
     )
 
-    value_1677_29 = max(sim_rows[pa, r]["dev_plunge"] for r in RATIOS) * 100
+    paper_asm_deviation_pct = max(sim_rows[pa, r]["dev_plunge"] for r in RATIOS) * 100
 
     def cell(j: dict[str, Any]) -> str:
         obs = j["observer_max_real_part"]
@@ -118,13 +118,13 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
 
     rows = [[label] + [cell(j) for j in js] for label, js in kalman["I"].items()]
 
-    table_30 = table(
+    kalman_case1_table = table(
         ["case I", *[format(r, "g") + " V̄_F = " + format(r * vf, ".4f") for r in RATIOS]], rows
     )
 
     rows = [[label] + [cell(j) for j in js] for label, js in kalman["paper_speeds"].items()]
 
-    table_31 = table(["case I", *["V̄ = " + str(v) for v in PAPER_SPEEDS]], rows)
+    kalman_paper_speeds_table = table(["case I", *["V̄ = " + str(v) for v in PAPER_SPEEDS]], rows)
 
     rows = [
         [label] + [cell(j) for j in js]
@@ -139,13 +139,13 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
         )
     ]
 
-    table_32 = table(["case II", *[format(r, "g") + " V̄_F" for r in RATIOS]], rows)
+    kalman_case2_table = table(["case II", *[format(r, "g") + " V̄_F" for r in RATIOS]], rows)
 
     kalman_checks = kalman["checks"]
 
     paperI = kalman_case1["V₁ = 0, V₂ = I (paper), x̂(0) = 0"]
 
-    value_1771_33 = ", ".join(
+    lag_singular_values_text = ", ".join(
         "/".join(format(x, ".2g") for x in sv) for sv in kalman_checks["lag_rank"]
     )
 
@@ -153,13 +153,13 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
 
     tv = kalman_case1["V₁ = 0, time-varying, P₀ = 10⁻⁴ I"]
 
-    value_1791_34 = dv[1]["outcome"]
+    designed_at_vf_outcome_1025 = dv[1]["outcome"]
 
-    value_1791_35 = math.degrees(dv[1]["peak_pitch"])
+    designed_at_vf_pitch_1025 = math.degrees(dv[1]["peak_pitch"])
 
-    value_1791_36 = dv[2]["outcome"]
+    designed_at_vf_outcome_105 = dv[2]["outcome"]
 
-    value_1791_37 = math.degrees(dv[2]["peak_pitch"])
+    designed_at_vf_pitch_105 = math.degrees(dv[2]["peak_pitch"])
 
     rows = []
 
@@ -198,7 +198,7 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
             ]
         )
 
-    table_38 = table(
+    saturation_table = table(
         [
             "limit",
             "V̄/V̄_F",
@@ -224,7 +224,7 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
 
     rows.append(["case I, 1.5 deg", bnd(saturation["case1_tight"], 1.3)])
 
-    table_39 = table(["limits", "stabilised up to V̄/V̄_F"], rows)
+    boundary_table = table(["limits", "stabilised up to V̄/V̄_F"], rows)
 
     b4 = dict(saturation["bounds"])
 
@@ -281,7 +281,7 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
         ("`outcome`", "decayed (=)", "decayed (=)", "diverged (=)"),
     ]
 
-    table_40 = table(["output", "V̄_F", "1.025 V̄_F", "1.05 V̄_F"], [list(r) for r in stop_rows])
+    stop_table = table(["output", "V̄_F", "1.025 V̄_F", "1.05 V̄_F"], [list(r) for r in stop_rows])
 
     rows = []
 
@@ -301,7 +301,7 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
             ]
         )
 
-    table_41 = table(
+    hinge_table = table(
         [
             "V̄/V̄_F",
             "FS peak H, lbf·in/in",
@@ -318,9 +318,6 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
 
     need_lo, need_hi = pzt_factor_range(pzt_rows)
 
-    value_2127_42 = need_lo
-
-    value_2127_43 = need_hi
     return {
         "b4": b4,
         "cell": cell,
@@ -329,22 +326,22 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
         "paperI": paperI,
         "rowsx": rowsx,
         "sim_rows": sim_rows,
-        "table_27": table_27,
-        "table_30": table_30,
-        "table_31": table_31,
-        "table_32": table_32,
-        "table_38": table_38,
-        "table_39": table_39,
-        "table_40": table_40,
-        "table_41": table_41,
+        "similarity_table": similarity_table,
+        "kalman_case1_table": kalman_case1_table,
+        "kalman_paper_speeds_table": kalman_paper_speeds_table,
+        "kalman_case2_table": kalman_case2_table,
+        "saturation_table": saturation_table,
+        "boundary_table": boundary_table,
+        "stop_table": stop_table,
+        "hinge_table": hinge_table,
         "tv": tv,
-        "value_1677_28": value_1677_28,
-        "value_1677_29": value_1677_29,
-        "value_1771_33": value_1771_33,
-        "value_1791_34": value_1791_34,
-        "value_1791_35": value_1791_35,
-        "value_1791_36": value_1791_36,
-        "value_1791_37": value_1791_37,
-        "value_2127_42": value_2127_42,
-        "value_2127_43": value_2127_43,
+        "similar_asm_deviation": similar_asm_deviation,
+        "paper_asm_deviation_pct": paper_asm_deviation_pct,
+        "lag_singular_values_text": lag_singular_values_text,
+        "designed_at_vf_outcome_1025": designed_at_vf_outcome_1025,
+        "designed_at_vf_pitch_1025": designed_at_vf_pitch_1025,
+        "designed_at_vf_outcome_105": designed_at_vf_outcome_105,
+        "designed_at_vf_pitch_105": designed_at_vf_pitch_105,
+        "need_lo": need_lo,
+        "need_hi": need_hi,
     }

@@ -66,7 +66,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         r["dev_plunge"] for r in studies.similarity["rows"] if r["label"].startswith("ASM (paper")
     )
 
-    value_1045_1 = ", ".join(format(r * vf, ".4f") for r in RATIOS)
+    case_speeds_text = ", ".join(format(r * vf, ".4f") for r in RATIOS)
 
     table3_a = table3["rows"]["A"]
 
@@ -88,15 +88,17 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
 
     early_dip = table3["rows"]["D"][2]["t2_first_peak"] or float("nan")
 
-    value_1069_2 = sorted(abs(r["hp/ft"] / r["paper"] - 1) for r in table3["readings"])[-2] * 100
+    pav_second_worst_pct = (
+        sorted(abs(r["hp/ft"] / r["paper"] - 1) for r in table3["readings"])[-2] * 100
+    )
 
-    value_1080_3 = min(table3_b[i]["power"]["actuator"] / TABLE3[i][4] for i in range(3))
+    actuator_vs_paper_min = min(table3_b[i]["power"]["actuator"] / TABLE3[i][4] for i in range(3))
 
-    value_1080_4 = max(table3_b[i]["power"]["actuator"] / TABLE3[i][4] for i in range(3))
+    actuator_vs_paper_max = max(table3_b[i]["power"]["actuator"] / TABLE3[i][4] for i in range(3))
 
     pzt_rows = table4["ratios"]
 
-    value_1095_5 = 1 / pzt_rows[0]["B"]["vs_actuator"]
+    pzt_fraction_of_actuator = 1 / pzt_rows[0]["B"]["vs_actuator"]
 
     kalman_case1 = kalman["I"]
 
@@ -108,7 +110,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
 
     saturation_rows = saturation["rows"]
 
-    value_1138_6 = max(
+    similar_asm_deviation = max(
         r["dev_plunge"] for r in similarity["rows"] if r["label"].startswith("similar")
     )
 
@@ -130,7 +132,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
             ]
         )
 
-    table_7 = table(
+    units_table = table(
         [
             "V̄",
             "C̄_P (paper)",
@@ -188,7 +190,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                 ]
             )
 
-    table_8 = table(
+    table3_table = table(
         [
             "",
             "V̄",
@@ -221,7 +223,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         )
     )
 
-    value_1290_9 = ", ".join(fmt(j["t2"], ".1f") for j in dI)
+    plant_d_t2_text = ", ".join(fmt(j["t2"], ".1f") for j in dI)
 
     rows = []
 
@@ -245,7 +247,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                 ]
             )
 
-    table_10 = table(
+    power_table = table(
         [
             "plant",
             "V̄",
@@ -262,10 +264,6 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         ],
         rows,
     )
-
-    value_1361_11 = min(table3_b[i]["power"]["actuator"] / TABLE3[i][4] for i in range(3))
-
-    value_1361_12 = max(table3_b[i]["power"]["actuator"] / TABLE3[i][4] for i in range(3))
 
     pzt_hand_check = table4["hand"]
 
@@ -287,7 +285,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
             ]
         )
 
-    table_13 = table(
+    table4_table = table(
         [
             "V̄",
             "t̄₁ (paper)",
@@ -320,7 +318,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
             ]
         )
 
-    table_14 = table(
+    pzt_factor_table = table(
         [
             "V̄",
             "paper ÷ ours, B",
@@ -333,29 +331,21 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
 
     rows = [[k, f"{v:.3g}"] for k, v in pzt_hand_check["candidates"].items()]
 
-    table_15 = table(["reading", "factor on Eq. (21)"], rows)
+    candidates_table = table(["reading", "factor on Eq. (21)"], rows)
 
     need_lo, need_hi = pzt_factor_range(pzt_rows)
 
-    value_1494_16 = ", ".join(sci(x["D"]["pzt"]) for x in pzt_rows)
+    pzt_power_d_text = ", ".join(sci(x["D"]["pzt"]) for x in pzt_rows)
 
-    value_1494_17 = pzt_rows[1]["D"]["pzt"] / pzt_rows[0]["D"]["pzt"]
+    pzt_power_d_ratio_2 = pzt_rows[1]["D"]["pzt"] / pzt_rows[0]["D"]["pzt"]
 
-    value_1494_18 = pzt_rows[2]["D"]["pzt"] / pzt_rows[0]["D"]["pzt"]
+    pzt_power_d_ratio_3 = pzt_rows[2]["D"]["pzt"] / pzt_rows[0]["D"]["pzt"]
 
-    value_1494_19 = need_lo
+    pzt_aero_factor_min = 25 * min(min(x["B"]["vs_aero"], x["D"]["vs_aero"]) for x in pzt_rows)
 
-    value_1494_20 = need_hi
+    pzt_aero_factor_max = 25 * max(max(x["B"]["vs_aero"], x["D"]["vs_aero"]) for x in pzt_rows)
 
-    value_1494_21 = need_lo
-
-    value_1494_22 = need_hi
-
-    value_1494_23 = 25 * min(min(x["B"]["vs_aero"], x["D"]["vs_aero"]) for x in pzt_rows)
-
-    value_1494_24 = 25 * max(max(x["B"]["vs_aero"], x["D"]["vs_aero"]) for x in pzt_rows)
-
-    value_1494_25 = 1 / (pzt_rows[0]["B"]["vs_actuator"] * 25)
+    pzt_actuator_factor_25 = 1 / (pzt_rows[0]["B"]["vs_actuator"] * 25)
 
     rows = []
 
@@ -375,7 +365,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
             ]
         )
 
-    table_26 = table(
+    strain_table = table(
         [
             "case",
             "V̄/V̄_F",
@@ -440,34 +430,28 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         "table3_a": table3_a,
         "table3_b": table3_b,
         "table4": table4,
-        "table_10": table_10,
-        "table_13": table_13,
-        "table_14": table_14,
-        "table_15": table_15,
-        "table_26": table_26,
-        "table_7": table_7,
-        "table_8": table_8,
+        "power_table": power_table,
+        "table4_table": table4_table,
+        "pzt_factor_table": pzt_factor_table,
+        "candidates_table": candidates_table,
+        "strain_table": strain_table,
+        "units_table": units_table,
+        "table3_table": table3_table,
         "unit_ratio": unit_ratio,
         "v": v,
-        "value_1045_1": value_1045_1,
-        "value_1069_2": value_1069_2,
-        "value_1080_3": value_1080_3,
-        "value_1080_4": value_1080_4,
-        "value_1095_5": value_1095_5,
-        "value_1138_6": value_1138_6,
-        "value_1290_9": value_1290_9,
-        "value_1361_11": value_1361_11,
-        "value_1361_12": value_1361_12,
-        "value_1494_16": value_1494_16,
-        "value_1494_17": value_1494_17,
-        "value_1494_18": value_1494_18,
-        "value_1494_19": value_1494_19,
-        "value_1494_20": value_1494_20,
-        "value_1494_21": value_1494_21,
-        "value_1494_22": value_1494_22,
-        "value_1494_23": value_1494_23,
-        "value_1494_24": value_1494_24,
-        "value_1494_25": value_1494_25,
+        "case_speeds_text": case_speeds_text,
+        "pav_second_worst_pct": pav_second_worst_pct,
+        "actuator_vs_paper_min": actuator_vs_paper_min,
+        "actuator_vs_paper_max": actuator_vs_paper_max,
+        "pzt_fraction_of_actuator": pzt_fraction_of_actuator,
+        "similar_asm_deviation": similar_asm_deviation,
+        "plant_d_t2_text": plant_d_t2_text,
+        "pzt_power_d_text": pzt_power_d_text,
+        "pzt_power_d_ratio_2": pzt_power_d_ratio_2,
+        "pzt_power_d_ratio_3": pzt_power_d_ratio_3,
+        "pzt_aero_factor_min": pzt_aero_factor_min,
+        "pzt_aero_factor_max": pzt_aero_factor_max,
+        "pzt_actuator_factor_25": pzt_actuator_factor_25,
         "vf": vf,
         "vf702": vf702,
         "x": x,

@@ -180,6 +180,8 @@ def page_context(studies: OpenLoopStudies) -> dict[str, Any]:
     )
     plateau = plunge["plateau"]
     plateau_low = plateau[plateau[:, 0] <= 0.0625 + 1e-09]
+    # V̄_F of the GSM and the full scale on the plateau (columns 1 and 3)
+    plateau_low_gsm, plateau_low_full = plateau_low[:, 1], plateau_low[:, 3]
     hz_reading_660 = {m: 2 * np.pi * PAPER[m]["wf"] / 660.0 for m in PAPER}
     damping_rad_reading = next(x for x in readings if "rad/s]" in x["name"])
 
@@ -234,7 +236,7 @@ def page_context(studies: OpenLoopStudies) -> dict[str, Any]:
         and damping["flap_onset_asm"] > damping["bt_asm"][0],
         "flap branch not first at M = 0.702 and at the ASM point, ζ = 0",
     )
-    value_1447_1 = " | ".join(format(m, ".2f") for m in sweep["mach"][::2])
+    sweep_mach_cells = " | ".join(format(m, ".2f") for m in sweep["mach"][::2])
     series = (
         (sweep["base_p1_v"], "V̄_F p (μ = 25.6)"),
         (sweep["base_pk_v"], "V̄_F p-k"),
@@ -313,6 +315,8 @@ def page_context(studies: OpenLoopStudies) -> dict[str, Any]:
         "pk03": pk03,
         "plateau": plateau,
         "plateau_low": plateau_low,
+        "plateau_low_full": plateau_low_full,
+        "plateau_low_gsm": plateau_low_gsm,
         "plunge": plunge,
         "q22_exact": q22_exact,
         "q22_fit": q22_fit,
@@ -340,7 +344,7 @@ def page_context(studies: OpenLoopStudies) -> dict[str, Any]:
         "sweep": sweep,
         "table2": table2,
         "theodorsen_pk": theodorsen_pk,
-        "value_1447_1": value_1447_1,
+        "sweep_mach_cells": sweep_mach_cells,
         "worst": worst,
         "zeta0_p": zeta0_p,
         "zeta0_pk": zeta0_pk,

@@ -29,4 +29,5 @@ def render(template: str, context: Mapping[str, Any]) -> str:
         keep_trailing_newline=True,
     )
     env.globals.update({name: getattr(builtins, name) for name in BUILTINS})
-    return env.get_template(template).render(**context)
+    # One newline at the end of the page, whatever the template ends with.
+    return env.get_template(template).render(**context).rstrip("\n") + "\n"

@@ -3,7 +3,9 @@
 Like tests/test_docs.py for docs/case-files.md, but here rendering needs the studies (minutes),
 so it runs with ``pytest -m validation``. The text must be identical; each number may differ
 by one unit in its last printed digit (a value on a rounding boundary, e.g. 0.84445, can print
-either way after a harmless change in the last bits, such as a BLAS summation order).
+either way after a harmless change in the last bits, such as a BLAS summation order), and a
+round-off residue the page prints in e-notation below 1e-7 ("equal to 1.1e-13") may be any
+other such residue: its digits are the summation order's, not the model's.
 """
 
 from __future__ import annotations
@@ -17,8 +19,19 @@ from tests.conftest import ROOT
 
 pytestmark = pytest.mark.validation
 
-NUMBER = re.compile(r"\d+(?:\.\d+)?")
+NUMBER = re.compile(r"\d+(?:\.\d+)?(?:e[-+]\d+)?")
+#: Below this an e-notation number is a round-off residue (see the module docstring).
+ROUND_OFF = 1e-7
 REGENERATE = "run `.venv/bin/python -m aeroscale.validation` and commit the pages"
+
+
+def last_digit_apart(a: str, b: str) -> bool:
+    """Whether two printed numbers of the same form are at most one unit of the last digit apart."""
+    (mantissa_a, _, exponent_a), (mantissa_b, _, exponent_b) = a.partition("e"), b.partition("e")
+    decimals = len(mantissa_a.partition(".")[2])
+    if exponent_a != exponent_b or len(mantissa_b.partition(".")[2]) != decimals:
+        return False
+    return abs(float(mantissa_a) - float(mantissa_b)) <= 1.000001 * 10.0**-decimals
 
 
 def same_page(committed: str, rendered: str) -> str | None:
@@ -33,11 +46,9 @@ def same_page(committed: str, rendered: str) -> str | None:
     for a, b in zip(NUMBER.findall(committed), NUMBER.findall(rendered), strict=True):
         if a == b:
             continue
-        decimals = len(a.partition(".")[2])
-        if "." in a and "." in b and len(b.partition(".")[2]) == decimals:
-            if abs(float(a) - float(b)) <= 1.000001 * 10.0**-decimals:
-                continue
-        if "." not in a and "." not in b and abs(int(a) - int(b)) <= 1:
+        if "e" in a and "e" in b and float(a) < ROUND_OFF and float(b) < ROUND_OFF:
+            continue
+        if last_digit_apart(a, b):
             continue
         return f"number {a} committed, {b} rendered"
     return None
@@ -48,6 +59,8 @@ def test_same_page_tolerates_only_last_digit_flips() -> None:
     assert same_page("V̄ = 0.8444", "V̄ = 0.8446") is not None
     assert same_page("V̄ = 0.8444", "V̄ = 0.844") is not None
     assert same_page("flutter at 2.3", "divergence at 2.3") is not None
+    assert same_page("equal to 1.1e-13", "equal to 1.6e-13") is None
+    assert same_page("weakly, 3.9e-05", "weakly, 4.1e-05") is not None
 
 
 def test_open_loop_page_is_up_to_date(open_loop: Any) -> None:

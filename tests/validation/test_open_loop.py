@@ -163,12 +163,15 @@ def test_flap_branch_is_not_the_first_instability(open_loop: Any) -> None:
 
 
 def test_scaling_conclusion_reproduces(open_loop_context: dict[str, Any]) -> None:
-    # The GSM flutters at a higher V̄ than the full scale: paper 2.579/2.441 = 1.0565;
-    # aeroscale 1.0636 (p) and 1.0597 (p-k) as printed (documented). The ratio's sign is the
-    # paper's conclusion; its size agrees to 1 %.
+    # The GSM flutters at a higher V̄ than the full scale (matched points): paper 2.579/2.441 =
+    # 1.0565; aeroscale 1.0636 (p) and 1.0597 (p-k) with Table 1 as printed (documented). The
+    # ratio exceeding 1 is the paper's scaling conclusion; both flutter speeds are ~5 % low
+    # alike (the documented gap), so their ratio agrees to 1 %.
     c = open_loop_context
-    assert c["ratio_p"] < 1.0 and c["ratio_pk"] < 1.0
-    assert 1.0 / c["ratio_p"] == pytest.approx(PAPER_VF_GSM / PAPER_VF_FULL, rel=0.01)
+    for method in ("p", "pk"):
+        ratio = c[f"gsm_matched_{method}"]["vf"] / c[f"full_matched_{method}"]["vf"]
+        assert ratio > 1.0
+        assert ratio == pytest.approx(PAPER_VF_GSM / PAPER_VF_FULL, rel=0.01)
 
 
 def test_every_statement_on_the_page_holds(open_loop_context: dict[str, Any]) -> None:

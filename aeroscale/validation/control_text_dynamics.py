@@ -32,15 +32,12 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
     similarity = earlier["similarity"]
     vf = earlier["vf"]
     rowsx = []
-
     for s_label, s in (("full scale", full), ("ASM (paper)", studies.asm_paper), ("GSM", gsm)):
         rowsx.append(
             [s_label, f"{s.mach:.4f}", f"{s.vf:.4f}"]
             + [f"{r['max_real_part']:.4f}" for r in s.results.closed_loop]
         )
-
     rows = []
-
     for r in similarity["rows"]:
         j = r["json"]
         rows.append(
@@ -58,7 +55,6 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
                 fmt(r["dev_moment"], ".2e"),
             ]
         )
-
     for ratio in RATIOS:
         j = full.sim("case-I", ratio).to_json()
         rows.append(
@@ -76,7 +72,6 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
                 "0",
             ]
         )
-
     similarity_table = table(
         [
             "model",
@@ -93,19 +88,14 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
         ],
         rows,
     )
-
     sim_rows = {(r["label"], r["ratio"]): r for r in similarity["rows"]}
-
     gsm_pitch = (
         sim_rows["GSM", 1.0]["json"]["peak_pitch"] / full.sim("case-I", 1.0).to_json()["peak_pitch"]
     )
-
     pa = "ASM (paper: μ = 20.241, ζ = 0.000333, 360 deg/s)"
-
     similar_asm_deviation = max(
         r["dev_plunge"] for r in similarity["rows"] if r["label"].startswith("similar")
     )
-
     paper_asm_deviation_pct = max(sim_rows[pa, r]["dev_plunge"] for r in RATIOS) * 100
 
     def cell(j: dict[str, Any]) -> str:
@@ -117,15 +107,11 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
         )
 
     rows = [[label] + [cell(j) for j in js] for label, js in kalman["I"].items()]
-
     kalman_case1_table = table(
         ["case I", *[format(r, "g") + " V̄_F = " + format(r * vf, ".4f") for r in RATIOS]], rows
     )
-
     rows = [[label] + [cell(j) for j in js] for label, js in kalman["paper_speeds"].items()]
-
     kalman_paper_speeds_table = table(["case I", *["V̄ = " + str(v) for v in PAPER_SPEEDS]], rows)
-
     rows = [
         [label] + [cell(j) for j in js]
         for label, js in kalman["II"].items()
@@ -138,31 +124,19 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
             "V₁ = 1 on lag states",
         )
     ]
-
     kalman_case2_table = table(["case II", *[format(r, "g") + " V̄_F" for r in RATIOS]], rows)
-
     kalman_checks = kalman["checks"]
-
     paperI = kalman_case1["V₁ = 0, V₂ = I (paper), x̂(0) = 0"]
-
     lag_singular_values_text = ", ".join(
         "/".join(format(x, ".2g") for x in sv) for sv in kalman_checks["lag_rank"]
     )
-
     dv = kalman_case1["V₁ = 0, filter designed at V̄_F"]
-
     tv = kalman_case1["V₁ = 0, time-varying, P₀ = 10⁻⁴ I"]
-
     designed_at_vf_outcome_1025 = dv[1]["outcome"]
-
     designed_at_vf_pitch_1025 = math.degrees(dv[1]["peak_pitch"])
-
     designed_at_vf_outcome_105 = dv[2]["outcome"]
-
     designed_at_vf_pitch_105 = math.degrees(dv[2]["peak_pitch"])
-
     rows = []
-
     for row, tp in zip(saturation_rows, saturation["peak_times"], strict=True):
         j = row["json"]
         rows.append(
@@ -180,7 +154,6 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
                 fmt(j["t2"], ".0f"),
             ]
         )
-
     for ratio, j in zip(RATIOS, saturation["unlimited"], strict=True):
         rows.append(
             [
@@ -197,7 +170,6 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
                 fmt(j["t2"], ".0f"),
             ]
         )
-
     saturation_table = table(
         [
             "limit",
@@ -219,15 +191,10 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
         return f"> {hi:g} (bracket searched)" if math.isinf(x) else f"{x:.3f}"
 
     rows = [[label, bnd(b)] for label, b in saturation["bounds"]]
-
     rows.append(["case I, 4 deg (paper's limits)", bnd(saturation["case1_bound"], 1.3)])
-
     rows.append(["case I, 1.5 deg", bnd(saturation["case1_tight"], 1.3)])
-
     boundary_table = table(["limits", "stabilised up to V̄/V̄_F"], rows)
-
     b4 = dict(saturation["bounds"])
-
     stop_rows = [
         (
             "`peak_plunge`",
@@ -280,11 +247,8 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
         ("`time_at_rate_limit`", "4.52 (=)", "61.36 → 60.28", "100.04 → 100.08"),
         ("`outcome`", "decayed (=)", "decayed (=)", "diverged (=)"),
     ]
-
     stop_table = table(["output", "V̄_F", "1.025 V̄_F", "1.05 V̄_F"], [list(r) for r in stop_rows])
-
     rows = []
-
     for x in hinge["rows"]:
         f, a, s = (x["fs"], x["asm"], x["similar"])
         rows.append(
@@ -300,7 +264,6 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
                 f"{a['average_power']:.4g}",
             ]
         )
-
     hinge_table = table(
         [
             "V̄/V̄_F",
@@ -315,9 +278,7 @@ def dynamics_context(studies: ControlStudies, earlier: dict[str, Any]) -> dict[s
         ],
         rows,
     )
-
     need_lo, need_hi = pzt_factor_range(pzt_rows)
-
     return {
         "b4": b4,
         "cell": cell,

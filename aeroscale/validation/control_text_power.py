@@ -28,94 +28,60 @@ from aeroscale.validation.control_studies import ControlStudies
 def power_context(studies: ControlStudies) -> dict[str, Any]:
     """The template's names for the summary and Tables 3-4 (and what the later sections use)."""
     full: Setup = studies.full
-
     vf, mach = (full.vf, full.mach)
-
     vf702 = studies.vf702
-
     table3 = studies.table3
-
     table4 = studies.table4
-
     kalman = studies.kalman
-
     saturation = studies.saturation
-
     similarity = studies.similarity
-
     hinge = studies.hinge
-
     gsm: Setup = studies.gsm
-
     pzt_rows = table4["ratios"]
 
     def unit_ratio(key: str) -> float:
         return float(table3["readings"][0][key] / table3["readings"][0]["paper"])
 
     inv_aero = [1 / x["B"]["vs_aero"] for x in pzt_rows]
-
     need_ratio_lo = min(min(x["B"]["needed_vs_ratio"], x["D"]["needed_vs_ratio"]) for x in pzt_rows)
-
     need_pzt_hi = max(
         max(x["B"]["needed_vs_paper_pzt"], x["D"]["needed_vs_paper_pzt"]) for x in pzt_rows
     )
-
     paper_kalman = studies.kalman["I"]["V₁ = 0, V₂ = I (paper), x̂(0) = 0"][0]
-
     asm_dev = max(
         r["dev_plunge"] for r in studies.similarity["rows"] if r["label"].startswith("ASM (paper")
     )
-
     case_speeds_text = ", ".join(format(r * vf, ".4f") for r in RATIOS)
-
     table3_a = table3["rows"]["A"]
-
     table3_b = table3["rows"]["B"]
-
     aero_ratio = [table3_b[i]["power"]["aero"] / TABLE3[i][4] for i in range(3)]
-
     aero_ratio_d = [table3["rows"]["D"][i]["power"]["aero"] / TABLE3[i][4] for i in range(3)]
-
     t2_dev = [(table3["rows"]["D"][i]["json"]["t2"] / TABLE3[i][3] - 1) * 100 for i in range(3)]
-
     spring_share = [
         table3_b[i]["power"]["spring"] / table3_b[i]["power"]["actuator"] for i in range(3)
     ]
-
     rest_share = [
         table3_b[i]["power"]["nonspring"] / table3_b[i]["power"]["actuator"] for i in range(3)
     ]
-
     early_dip = table3["rows"]["D"][2]["t2_first_peak"] or float("nan")
-
     pav_second_worst_pct = (
         sorted(abs(r["hp/ft"] / r["paper"] - 1) for r in table3["readings"])[-2] * 100
     )
-
     actuator_vs_paper_min = min(table3_b[i]["power"]["actuator"] / TABLE3[i][4] for i in range(3))
-
     actuator_vs_paper_max = max(table3_b[i]["power"]["actuator"] / TABLE3[i][4] for i in range(3))
-
     pzt_rows = table4["ratios"]
-
     pzt_fraction_of_actuator = 1 / pzt_rows[0]["B"]["vs_actuator"]
-
     kalman_case1 = kalman["I"]
-
     slow4 = [
         (kalman_case1["V₁ = 10⁻⁴ I"][i]["t2"] / kalman_case1["full-state feedback"][i]["t2"] - 1)
         * 100
         for i in range(3)
     ]
-
     saturation_rows = saturation["rows"]
-
     similar_asm_deviation = max(
         r["dev_plunge"] for r in similarity["rows"] if r["label"].startswith("similar")
     )
-
     rows = []
-
     for r in table3["readings"]:
         rows.append(
             [f"{r['speed']}", sci(r["cp"], 4), sci(r["paper"], 5)]
@@ -131,7 +97,6 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                 )
             ]
         )
-
     units_table = table(
         [
             "V̄",
@@ -146,9 +111,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         ],
         rows,
     )
-
     rows = []
-
     for v, dv, t1, t2, cp, pav in TABLE3:
         rows.append(
             [
@@ -164,14 +127,12 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                 "—",
             ]
         )
-
     labels = {
         "A": f"A: M = {mach:.3f}, r·V̄_F",
         "B": f"B: M = {mach:.3f}, paper V̄",
         "C": "C: M = 0.702, r·V̄_F",
         "D": "D: M = 0.702, paper V̄",
     }
-
     for key in "ABCD":
         for row in table3["rows"][key]:
             j = row["json"]
@@ -189,7 +150,6 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                     f"{j['peak_hinge_moment'] / LBF_IN_PER_IN:.0f}",
                 ]
             )
-
     table3_table = table(
         [
             "",
@@ -205,28 +165,20 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         ],
         rows,
     )
-
     cI = [row["json"] for row in table3["rows"]["C"]]
-
     dI = [row["json"] for row in table3["rows"]["D"]]
-
     c_t1 = ", ".join(format(j["t1"], ".2f") for j in cI)
-
     c_t1d = ", ".join(
         (format((j["t1"] / TABLE3[i][2] - 1) * 100, "+.1f") + "%" for i, j in enumerate(cI))
     )
-
     d_t2d = ", ".join(
         (
             format((j["t2"] / TABLE3[i][3] - 1) * 100, "+.0f") + "%" if j["t2"] else "—"
             for i, j in enumerate(dI)
         )
     )
-
     plant_d_t2_text = ", ".join(fmt(j["t2"], ".1f") for j in dI)
-
     rows = []
-
     for key in ("B", "D"):
         for i, row in enumerate(table3["rows"][key]):
             p = row["power"]
@@ -246,7 +198,6 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                     f"{p['peak_aero_moment'] / LBF_IN_PER_IN:.2f}",
                 ]
             )
-
     power_table = table(
         [
             "plant",
@@ -264,11 +215,8 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         ],
         rows,
     )
-
     pzt_hand_check = table4["hand"]
-
     rows = []
-
     for i, (v, t1, t2, cp, pav) in enumerate(TABLE4):
         x = pzt_rows[i]
         rows.append(
@@ -284,7 +232,6 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                 )
             ]
         )
-
     table4_table = table(
         [
             "V̄",
@@ -304,9 +251,7 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         ],
         rows,
     )
-
     rows = []
-
     for x in pzt_rows:
         rows.append(
             [
@@ -317,7 +262,6 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                 f"{x['D']['needed_vs_ratio']:.1f}",
             ]
         )
-
     pzt_factor_table = table(
         [
             "V̄",
@@ -328,27 +272,16 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         ],
         rows,
     )
-
     rows = [[k, f"{v:.3g}"] for k, v in pzt_hand_check["candidates"].items()]
-
     candidates_table = table(["reading", "factor on Eq. (21)"], rows)
-
     need_lo, need_hi = pzt_factor_range(pzt_rows)
-
     pzt_power_d_text = ", ".join(sci(x["D"]["pzt"]) for x in pzt_rows)
-
     pzt_power_d_ratio_2 = pzt_rows[1]["D"]["pzt"] / pzt_rows[0]["D"]["pzt"]
-
     pzt_power_d_ratio_3 = pzt_rows[2]["D"]["pzt"] / pzt_rows[0]["D"]["pzt"]
-
     pzt_aero_factor_min = 25 * min(min(x["B"]["vs_aero"], x["D"]["vs_aero"]) for x in pzt_rows)
-
     pzt_aero_factor_max = 25 * max(max(x["B"]["vs_aero"], x["D"]["vs_aero"]) for x in pzt_rows)
-
     pzt_actuator_factor_25 = 1 / (pzt_rows[0]["B"]["vs_actuator"] * 25)
-
     rows = []
-
     for x in table4["strain"]:
         j = x["json"]
         rows.append(
@@ -364,7 +297,6 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
                 "yes" if j["pzt_voltage_within_limit"] else "**no**",
             ]
         )
-
     strain_table = table(
         [
             "case",
@@ -379,7 +311,6 @@ def power_context(studies: ControlStudies) -> dict[str, Any]:
         ],
         rows,
     )
-
     j0 = table4["strain"][0]["json"]
     return {
         "COMMAND": COMMAND,

@@ -196,6 +196,9 @@ def paper_point_growth() -> dict[str, float]:
         q = sys_.interpolant(mach, pk_kmax(BASE, 1.0))
         locus = st.pk_root_locus(BASE, q, np.linspace(1.0, speed, 60))
         roots = locus.eigenvalues[-1]
+        # The flutter root is oscillatory: a real (lag-like) root can have the larger real part
+        # on the p-k locus, and σ/ω of it is meaningless (it printed "+inf").
+        roots = roots[roots.imag > 1e-9]
         j = int(np.argmax(roots.real))
         out[name] = roots[j]
     return out

@@ -85,6 +85,17 @@ def test_the_flutter_gap_is_not_the_flap(open_loop_context: dict[str, Any]) -> N
     assert c["flap_sens"] < 0.02
 
 
+def test_paper_flutter_points_are_well_inside_the_unstable_region(open_loop: Any) -> None:
+    # Part of the documented flutter gap (page §1): at the paper's (M, V̄_F) aeroscale's flutter
+    # root (p-k, exact loads) grows at σ/ω = +0.083 (M = 0.702) and +0.089 (M = 0.123); a 5 %
+    # speed gap, not a marginal one. ±0.01 keeps the documented values (printed to 3 decimals)
+    # with room for the lattice, and fails if either root stops being oscillatory.
+    full, gsm = open_loop.growth["full"], open_loop.growth["gsm"]
+    assert full.imag > 0 and gsm.imag > 0
+    assert full.real / full.imag == pytest.approx(0.083, abs=0.01)
+    assert gsm.real / gsm.imag == pytest.approx(0.089, abs=0.01)
+
+
 def test_independent_k_method_equals_p_k(open_loop_context: dict[str, Any]) -> None:
     # An independent k-method (V-g, exact loads) against the engine's p-k: both converge to
     # the 1e-6 solver tolerance; 1e-4 allows the k-method's interpolation in k (documented

@@ -21,6 +21,7 @@ BUILTIN_PLUGINS = (
     "aeroscale_approx.roger",
     "aeroscale_actuators.flap",
     "aeroscale_actuators.pzt",
+    "aeroscale_actuators.twist",
     "aeroscale_control.lqr",
     "aeroscale_estimation.kalman",
     "aeroscale_rerun.recorder",

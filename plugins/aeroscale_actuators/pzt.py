@@ -34,33 +34,20 @@ from aeroscale import hookimpl
 from aeroscale.errors import AnalysisError, Problem
 from aeroscale.providers import CaseContext, FloatArray, Provider
 from aeroscale.settings import Settings, setting
+from aeroscale_actuators._piezo import FOOT, INCH, PSI, PiezoLayerSettings
 from aeroscale_actuators.flap import FlapActuator, FlapSettings
 
-INCH = 0.0254
-FOOT = 0.3048
-PSI = 4.4482216152605 / INCH**2  # lbf/in² in Pa
+__all__ = ["FOOT", "INCH", "PSI", "PztActuator", "PztSettings"]
 
 if TYPE_CHECKING:
     from aeroscale.model.section import Scales, TypicalSection
 
 
-class PztSettings(FlapSettings):
-    """Keys of ``[actuator] kind = "pzt"``: the equivalent flap's limits plus plate and ply data
-    (defaults: the paper's plate)."""
+class PztSettings(PiezoLayerSettings, FlapSettings):
+    """Keys of ``[actuator] kind = "pzt"``: the equivalent flap's limits, the PZT layers
+    (:class:`~aeroscale_actuators._piezo.PiezoLayerSettings`) and the plate's plies (defaults:
+    the paper's plate)."""
 
-    semispan: float = setting(
-        26.33 * FOOT,
-        description="Wing semispan l (paper: 26.33 ft).",
-        unit="m",
-        gt=0.0,
-        examples=["26.33 ft"],
-    )
-    station: float = setting(
-        0.75,
-        description="Spanwise station of the typical section, fraction of l (Eq. 21 uses 0.75).",
-        gt=0.0,
-        le=1.0,
-    )
     face_shear_modulus: float = setting(
         0.87e6 * PSI,
         description="G_LT of the composite face sheets (paper: 0.87 Mpsi).",
@@ -88,37 +75,9 @@ class PztSettings(FlapSettings):
         unit="m",
         gt=0.0,
     )
-    actuator_thickness: float = setting(
-        0.11667 * INCH,
-        description="t_P of one PZT layer (paper: 0.11667 in).",
-        unit="m",
-        gt=0.0,
-    )
-    actuator_arm: float = setting(
-        0.70117 * INCH,
-        description="Z_ma, distance of the PZT layers from the mid-plane (paper: 0.70117 in).",
-        unit="m",
-        gt=0.0,
-    )
-    actuator_modulus: float = setting(
-        8.70e6 * PSI,
-        description="(E_L)_a, modulus of the PZT layers (paper: 8.70 Mpsi).",
-        unit="Pa",
-        gt=0.0,
-        examples=["8.7 Mpsi"],
-    )
-    d31: float = setting(
-        7.09e-9 * INCH,
-        description="Piezoelectric coefficient d₃₁ (paper: 7.09e-9 in/V).",
-        unit="m/V",
-        gt=0.0,
-        examples=["7.09e-9 in/V"],
-    )
     total_thickness: float | None = setting(
         None, description="t_t of J_p (default 2 t_C + t_H + 2 t_P).", unit="m", gt=0.0
     )
-    max_strain: float = setting(2e-4, description="Actuation strain limit (200 µε).", gt=0.0)
-    max_voltage: float = setting(200.0, description="Voltage limit.", unit="V", gt=0.0)
 
 
 class PztActuator(FlapActuator):

@@ -26,6 +26,10 @@ Merge rules (documented for users in ``docs/case-files.md``):
 - a derived provider table (``[aerodynamics]``, ``[actuator]``, ...) whose ``kind`` differs from
   the base's drops the base's settings of that table (Modelica's ``redeclare``), and so does
   any nested table with a ``kind`` (``--set simulation.0.disturbance.kind=...``);
+- ``[actuator]`` may be an array of tables, ``[[actuator]]`` (:data:`NAMED_ARRAYS`), each entry
+  named by ``name`` (default its kind): entries merge into the base's entry of the same name
+  and new names are appended (:func:`_merge_named`); a single table is a one-element array;
+  ``--set actuator.NAME.KEY`` or ``actuator.INDEX.KEY`` reaches one entry;
 - keys that are alternatives of one another (``mass_ratio`` / ``mass_per_span``,
   ``atmosphere`` + ``altitude`` / ``density`` + ``speed_of_sound``, see
   :data:`aeroscale.case.schema.ALTERNATIVES`): a layer that sets one group drops the other
@@ -47,7 +51,7 @@ from pathlib import Path
 from typing import Any
 
 from aeroscale.case.locate import LineLocator
-from aeroscale.case.schema import ALTERNATIVES, PROVIDER_TABLES, schema_problem
+from aeroscale.case.schema import ALTERNATIVES, NAMED_ARRAYS, PROVIDER_TABLES, schema_problem
 from aeroscale.errors import CaseError, Problem, UsageError
 
 KeyPath = tuple[str | int, ...]
@@ -536,7 +540,9 @@ def _merge_table(
     for key, value in source.items():
         child = (*path, key)
         existing = target.get(key)
-        if isinstance(value, dict) and isinstance(existing, dict):
+        if not path and key in NAMED_ARRAYS and _by_name(existing, value):
+            _merge_named(target, str(key), value, origins, source_origins)
+        elif isinstance(value, dict) and isinstance(existing, dict):
             _merge_table(existing, value, child, origins, source_origins)
         elif (
             isinstance(value, dict)
@@ -589,6 +595,126 @@ def _merge_table(
             for sub in (child, *(p for p in source_origins if p[: len(child)] == child)):
                 if sub in source_origins:
                     origins[sub] = source_origins[sub]
+
+
+# ----------------------------------------------------------- named arrays ([[actuator]])
+
+
+def entry_name(entry: Any) -> Any:
+    """The name of an ``[[actuator]]`` entry: its ``name``, else its ``kind`` (else ``None``)."""
+    if not isinstance(entry, dict):
+        return None
+    return entry.get("name", entry.get("kind"))
+
+
+def _names(entries: list[Any]) -> str:
+    return ", ".join(str(entry_name(e)) for e in entries)
+
+
+def _entries(value: Any) -> list[Any]:
+    return value if isinstance(value, list) else [value]
+
+
+def _addressing(existing: Any, value: Any) -> bool:
+    """``value`` addresses entries of ``existing`` by name or index (``--set actuator.flap.KEY``
+    or ``actuator.0.KEY``): a table of tables whose keys are all indexes or entry names."""
+    if not isinstance(value, dict) or not value or existing is None:
+        return False
+    names = {entry_name(e) for e in _entries(existing)}
+    return all(isinstance(v, dict) and (isinstance(k, int) or k in names) for k, v in value.items())
+
+
+def _by_name(existing: Any, value: Any) -> bool:
+    """Whether a named array's value merges entry by entry: an array on either side, or a
+    value addressing entries by name or index. Two single tables merge as any table does."""
+    return isinstance(existing, list) or isinstance(value, list) or _addressing(existing, value)
+
+
+def _merge_named(
+    target: dict[Any, Any],
+    key: str,
+    value: Any,
+    origins: dict[KeyPath, Origin],
+    source_origins: Mapping[KeyPath, Origin],
+) -> None:
+    """Merge ``value`` (a table, an array of tables, or entries addressed by name or index)
+    into ``target[key]``, an array of named tables (``[[actuator]]``), entry by entry.
+
+    A base's single table is its one-element array. Each derived entry merges into the base's
+    entry of the same name (``name``, default the kind; a different kind under the same name
+    is redeclared), and an entry of a new name is appended: so a derived file adds an actuator
+    by writing it alone, and changes one by naming it. The result is an array (a single table
+    over a single table merges as any table and stays one, see :func:`_merge_table`).
+    """
+    existing = target.get(key)
+    entries: list[Any] = [] if existing is None else list(_entries(existing))
+    if isinstance(existing, dict):  # the base's single table is entry 0 from now on
+        for path in [p for p in origins if p[:1] == (key,) and len(p) > 1]:
+            origins[(key, 0, *path[1:])] = origins.pop(path)
+    target[key] = entries
+    sources: list[tuple[Any, Any]]  # (entry, the source's key of it)
+    if _addressing(existing, value):
+        sources = list(value.items())
+    elif isinstance(value, list):
+        sources = list(enumerate(value))
+    else:
+        sources = [(None, value)]
+    added: set[int] = set()
+    for source_key, entry in sources:
+        written = (key,) if source_key is None else (key, source_key)
+        origin = source_origins.get(written) or source_origins.get((key,))
+        if isinstance(source_key, int) and _addressing(existing, value):
+            index = source_key
+            if not 0 <= index < len(entries):
+                raise CaseError(
+                    [
+                        _problem(
+                            f"{key} has {len(entries)} entries; there is no entry {index}",
+                            origin,
+                            written,
+                            f"indexes start at 0 and end at {len(entries) - 1}, or name the "
+                            f"entry: {_names(entries)}",
+                        )
+                    ]
+                )
+        elif isinstance(source_key, str):  # addressed by name
+            index = [entry_name(e) for e in entries].index(source_key)
+        else:
+            name = entry_name(entry)
+            if name is None and entries and isinstance(entry, dict):
+                raise CaseError(
+                    [
+                        _problem(
+                            f"an [[{key}]] entry over the base's needs a name or a kind",
+                            origin,
+                            written,
+                            f"the base's entries are {_names(entries)}"
+                            f": write name = ... (or kind = ...) to say which one it changes, "
+                            f"or --set {key}.NAME.KEY=...",
+                        )
+                    ]
+                )
+            # the base's entry of that name; two entries of one file with the same name are
+            # both kept, for the loader to report the duplicate
+            names = [entry_name(e) if i not in added else None for i, e in enumerate(entries)]
+            index = names.index(name) if name is not None and name in names else len(entries)
+            if index == len(entries):
+                added.add(index)
+        # the entry's origins, from where the source wrote them to where it lands
+        moved = {
+            (key, index, *p[len(written) :]): o
+            for p, o in source_origins.items()
+            if p[: len(written)] == written and (len(written) > 1 or p != (key,))
+        }
+        moved.setdefault((key, index), origin or Origin(COMMAND_LINE, None))
+        if index < len(entries) and isinstance(entries[index], dict) and isinstance(entry, dict):
+            _merge_table(entries[index], entry, (key, index), origins, moved)
+        else:
+            if index == len(entries):
+                entries.append(None)
+            entries[index] = copy.deepcopy(entry)
+            _drop(origins, (key, index))
+            origins.update(moved)
 
 
 def _indexes(value: dict[Any, Any]) -> bool:

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from aeroscale.case.schema import CORE_TABLES, PROVIDER_TABLES, SCHEMA_VERSION
+from aeroscale.case.schema import (
+    CORE_TABLES,
+    ENTRY_NAME,
+    NAMED_ARRAYS,
+    PROVIDER_TABLES,
+    SCHEMA_VERSION,
+)
 from aeroscale.registry import Registry
 from aeroscale.settings import quantity_json_schema
 
@@ -35,11 +41,20 @@ def case_json_schema(registry: Registry) -> dict[str, Any]:
             for key, value in schema.pop("$defs", {}).items():
                 defs[key] = value
             schema.setdefault("properties", {})["kind"] = {"const": provider.kind}
+            if section in NAMED_ARRAYS:
+                schema["properties"]["name"] = {
+                    "type": "string",
+                    "pattern": ENTRY_NAME,
+                    "description": "The entry's name, unique in the case (default: its kind).",
+                }
             schema["required"] = ["kind", *schema.get("required", [])]
             schema["description"] = provider.summary or schema.get("description", "")
             defs[ref_name] = schema
             alternatives.append({"$ref": f"#/$defs/{ref_name}"})
-        if alternatives:
+        if alternatives and section in NAMED_ARRAYS:  # a table, or an array of them
+            one = {"oneOf": alternatives}
+            properties[section] = {"anyOf": [one, {"type": "array", "items": one}]}
+        elif alternatives:
             properties[section] = {"oneOf": alternatives}
     from aeroscale.model.simulation import SimulationSettings
 

@@ -6,18 +6,29 @@ one :class:`~aeroscale.errors.CaseError`.
 
 from __future__ import annotations
 
+import dataclasses
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, cast
 
 from aeroscale.case import plausibility
-from aeroscale.case.compose import Composition, Modifier, Transform, compose, compose_text
+from aeroscale.case.compose import (
+    Composition,
+    Modifier,
+    Transform,
+    compose,
+    compose_text,
+    locate,
+)
 from aeroscale.case.model import Case, ResolvedProvider
 from aeroscale.case.problems import ProblemCollector, show
 from aeroscale.case.schema import (
     ARRAY_TABLES,
     ATMOSPHERES,
     CORE_TABLES,
+    ENTRY_NAME,
+    NAMED_ARRAYS,
     ON_REQUEST_TABLES,
     PROVIDER_TABLES,
     SCHEMA_VERSION,
@@ -152,10 +163,18 @@ def _resolve(
         core[name] = c.validate(model, document[name], (name,))
 
     providers: dict[str, ResolvedProvider] = {}
+    named: dict[str, list[ResolvedProvider]] = {}
     for name, (required, default_kind) in PROVIDER_TABLES.items():
+        if name in NAMED_ARRAYS and isinstance(document.get(name), list):
+            named[name] = _resolve_named(name, document, c, registry)
+            if named[name]:
+                providers[name] = named[name][0]  # the first entry answers case.provider()
+            continue
         resolved = _resolve_provider(name, required, default_kind, document, c, registry)
         if resolved is not None:
             providers[name] = resolved
+            if name in NAMED_ARRAYS:
+                named[name] = [resolved]
 
     simulations = _resolve_simulations(document, c)
 
@@ -196,9 +215,13 @@ def _resolve(
             mach=flow.mach,
             providers={k: v.instance for k, v in providers.items()},
         )
-        for name, resolved in providers.items():
+        for name, resolved, where in _checked(providers, named, document):
             for problem in resolved.instance.check(context):
-                tbl = tuple(problem.section.split(".")) if problem.section else (name,)
+                tbl: tuple[str | int, ...] = (
+                    tuple(problem.section.split(".")) if problem.section else (name,)
+                )
+                if tbl == (name,):
+                    tbl = where  # an [[actuator]] entry's own table
                 c.add(problem.message, tbl, (problem.key,) if problem.key else (), problem.hint)
     for needs, needed, example in (
         ("controller", "actuator", "flap"),
@@ -240,7 +263,8 @@ def _resolve(
         stability=stability,
         providers=providers,
         simulations=tuple(simulations),
-        settings=_resolved_settings(core, providers, simulations, flow),
+        settings=_resolved_settings(core, providers, simulations, flow, named, document),
+        actuators=tuple(named.get("actuator", ())),
         notes=notes,
         origins=composition.origins,
         chain=composition.chain,
@@ -296,6 +320,80 @@ def _typical_section(s: SectionSettings, mass_ratio: float) -> TypicalSection:
     )
 
 
+def _checked(
+    providers: dict[str, ResolvedProvider],
+    named: dict[str, list[ResolvedProvider]],
+    document: dict[str, Any],
+) -> list[tuple[str, ResolvedProvider, tuple[str | int, ...]]]:
+    """Every resolved provider with its section and its table's path (an array's entry)."""
+    out: list[tuple[str, ResolvedProvider, tuple[str | int, ...]]] = []
+    for name, resolved in providers.items():
+        if isinstance(document.get(name), list):
+            out += [(name, entry, (name, i)) for i, entry in enumerate(named[name])]
+        else:
+            out.append((name, resolved, (name,)))
+    return out
+
+
+def _resolve_named(
+    name: str, document: dict[str, Any], c: ProblemCollector, registry: Registry
+) -> list[ResolvedProvider]:
+    """The entries of an array of provider tables (``[[actuator]]``), each a provider of its
+    own with a unique ``name`` (default its kind), at most one per surface it moves."""
+    out: list[ResolvedProvider] = []
+    seen: dict[str, int] = {}
+    surfaces: dict[str, tuple[int, str]] = {}
+    for index, entry in enumerate(document[name]):
+        table = (name, index)
+        if not isinstance(entry, dict):
+            c.add(f"expected a table, got {show(entry)}", (name,), (index,), f"write [[{name}]]")
+            continue
+        data = dict(entry)
+        label = data.pop("name", None)
+        if label is not None and (
+            not isinstance(label, str) or not re.fullmatch(ENTRY_NAME, label)
+        ):
+            c.add(
+                f"expected a name of letters, digits, '_' and '-', got {show(label)}",
+                table,
+                ("name",),
+                f'e.g. name = "twist" (--set {name}.NAME.KEY=... then reaches the entry)',
+            )
+            continue
+        resolved = _resolve_provider(name, True, None, {name: data}, c, registry, table)
+        if resolved is None:
+            continue
+        resolved = dataclasses.replace(resolved, name=label or resolved.kind)
+        where = "name" if label is not None else "kind"
+        if resolved.name in seen:
+            at = locate(c.origins, (name, seen[resolved.name], where), c.fallback).format()
+            c.add(
+                f"duplicate {name} name {show(resolved.name)} (also {at})",
+                table,
+                (where,),
+                f"give each [[{name}]] its own name = ...",
+            )
+            continue
+        seen[resolved.name] = index
+        surface = getattr(type(resolved.instance), "surface", None)
+        if surface is not None and surface in surfaces:
+            first, first_name = surfaces[surface]
+            at = locate(c.origins, (name, first, "kind"), c.fallback).format()
+            c.add(
+                f"two [[{name}]] entries move the {surface}: {show(first_name)} ({at}) and "
+                f"{show(resolved.name)}",
+                table,
+                ("kind",),
+                f"at most one {name} per surface: remove one, or use a kind that moves no "
+                "surface (a moment applied directly)",
+            )
+            continue
+        if surface is not None:
+            surfaces[surface] = (index, resolved.name)
+        out.append(resolved)
+    return out
+
+
 def _resolve_provider(
     name: str,
     required: bool,
@@ -303,54 +401,59 @@ def _resolve_provider(
     document: dict[str, Any],
     c: ProblemCollector,
     registry: Registry,
+    where: tuple[str | int, ...] | None = None,
 ) -> ResolvedProvider | None:
+    """The provider of table ``name`` (at ``where`` in the document: default ``(name,)``)."""
+    where = where or (name,)
     table = document.get(name)
     if table is None:
         if required:
             hint = f"add a [{name}] table with kind = one of: {', '.join(registry.kinds(name))}"
-            c.add("missing table", (name,), (), hint)
+            c.add("missing table", where, (), hint)
             return None
         if default_kind is None:
             return None
         table = {"kind": default_kind}
     if not isinstance(table, dict):
-        c.add(f"expected a table, got {show(table)}", (), (name,))
+        c.add(f"expected a table, got {show(table)}", where[:-1], where[-1:])
         return None
     data = dict(table)
     kind = data.pop("kind", default_kind)
     if kind is None:
         c.add(
             "missing required key",
-            (name,),
+            where,
             ("kind",),
             "add kind = one of: " + ", ".join(registry.kinds(name)),
         )
         return None
     if not isinstance(kind, str):
-        c.add(f"expected a kind name, got {show(kind)}", (name,), ("kind",))
+        c.add(f"expected a kind name, got {show(kind)}", where, ("kind",))
         return None
     try:
         registration = registry.get(name, kind)
     except KeyError:
         c.add(
-            f"unknown kind {show(kind)}", (name,), ("kind",), registry.unknown_kind_hint(name, kind)
+            f"unknown kind {show(kind)}", where, ("kind",), registry.unknown_kind_hint(name, kind)
         )
         return None
     except PluginError:
         names = " and ".join(f"'{p}'" for p in registry.conflicting_plugins(name, kind))
         c.add(
             f"kind {show(kind)} is provided by more than one plugin: {names}",
-            (name,),
+            where,
             ("kind",),
             "uninstall one of them",
         )
         return None
     provider_cls = registration.provider
-    settings = c.validate(provider_cls.Settings, data, (name,))
+    settings = c.validate(provider_cls.Settings, data, where)
     if settings is None:
         return None
     instance: Provider = provider_cls(settings)
-    return ResolvedProvider(name, kind, registration.plugin, registration.version, instance)
+    return ResolvedProvider(
+        name, kind, registration.plugin, registration.version, instance, name=kind
+    )
 
 
 def _resolve_simulations(document: dict[str, Any], c: ProblemCollector) -> list[Any]:
@@ -412,6 +515,8 @@ def _resolved_settings(
     providers: dict[str, ResolvedProvider],
     simulations: list[Any],
     flow: FlowSettings,
+    named: dict[str, list[ResolvedProvider]],
+    document: dict[str, Any],
 ) -> dict[str, Any]:
     out: dict[str, Any] = {"schema": SCHEMA_VERSION}
     for name, settings in core.items():
@@ -428,6 +533,18 @@ def _resolved_settings(
             "kind": resolved.kind,
             **resolved.instance.settings.model_dump(mode="json", exclude_none=True),
         }
+    for name, entries in named.items():
+        if isinstance(document.get(name), list):  # written as [[name]]: stays an array
+            out[name] = [
+                {
+                    "name": resolved.name,
+                    "kind": resolved.kind,
+                    **resolved.instance.settings.model_dump(mode="json", exclude_none=True),
+                }
+                for resolved in entries
+            ]
+        elif entries and entries[0].name != entries[0].kind:  # a single table with a name
+            out[name] = {"name": entries[0].name, **out[name]}
     if simulations:
         out["simulation"] = [s.model_dump(mode="json", exclude_none=True) for s in simulations]
     return out

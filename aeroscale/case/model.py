@@ -21,6 +21,9 @@ class ResolvedProvider:
     plugin: str
     version: str
     instance: Provider
+    #: The entry's name in an array of provider tables (``[[actuator]]``): its ``name`` key,
+    #: default its kind.
+    name: str = ""
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,10 @@ class Case:
         written in the case files or by a modifier (defaults have none).
     chain : tuple of str
         The files of the ``extends`` chain, **the named file first, the root base last**.
+    actuators : tuple of ResolvedProvider
+        Every actuator, in the order of the case's ``[[actuator]]`` entries (one for a single
+        ``[actuator]`` table): control input j is ``actuators[j]``. ``providers["actuator"]``
+        is the first.
     notes : tuple of str
         What the plausibility rules found suspicious but legal (see ``case/plausibility.py``).
     """
@@ -68,6 +75,7 @@ class Case:
     notes: tuple[str, ...] = ()
     origins: dict[tuple[str | int, ...], Origin] = field(default_factory=dict)
     chain: tuple[str, ...] = ()
+    actuators: tuple[ResolvedProvider, ...] = ()
 
     def provider(self, section: str) -> Provider | None:
         resolved = self.providers.get(section)

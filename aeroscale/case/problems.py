@@ -144,8 +144,10 @@ class ProblemCollector:
             return str(cause), cause.hint
         if kind == "extra_forbidden":
             known = list(model.model_fields)
-            if len(table) == 1 and table[0] in PROVIDER_TABLES:
+            if table and table[0] in PROVIDER_TABLES and all(isinstance(t, int) for t in table[1:]):
                 known.insert(0, "kind")
+                if len(table) > 1:  # an [[actuator]] entry
+                    known.insert(0, "name")
             hint = did_you_mean(name, known) or "known keys: " + ", ".join(known)
             return "unknown table" if isinstance(raw, dict) else "unknown key", hint
         if kind == "missing":

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typing
 
-from aeroscale.case.schema import CORE_TABLES, PROVIDER_TABLES, nested_tables
+from aeroscale.case.schema import CORE_TABLES, NAMED_ARRAYS, PROVIDER_TABLES, nested_tables
 from aeroscale.registry import Registry
 from aeroscale.settings import Settings, describe_settings
 
@@ -52,6 +52,16 @@ semichord = "5.8333 in"         # everything else is the base's
   "theodorsen"` over a `dlm` base keeps none of the `dlm` keys. A table without `kind` merges
   into the base's provider. A simulation's `disturbance` is redeclared the same way
   (`--set simulation.0.disturbance.kind="pitch-step"` keeps none of the pitch rate's keys).
+- **Actuators merge by name.** `[actuator]` may also be written as an array of tables,
+  `[[actuator]]`, one entry per control input (a single `[actuator]` table is a one-element
+  array). Each entry is named by its `name` key (letters, digits, `_`, `-`; default: its
+  `kind`), unique in the case. A derived file's entries merge into the base's entry of the
+  same name (key by key; a different `kind` under the same name is redeclared) and an entry of
+  a new name is added: so a derived file adds an actuator by writing it alone, e.g. one
+  `[[actuator]] kind = "pzt-twist"` over a base with a flap gives the flap and the twist. A
+  single `[actuator]` table over a base's single table merges as any provider table.
+  `--set actuator.NAME.KEY=VALUE` (or `actuator.INDEX.KEY`) changes one entry. At most one
+  actuator may move each surface (two moving the flap are refused); control input j is entry j.
 - **Alternatives switch.** Some keys stand in for one another: `[section]` `mass_ratio` or
   `mass_per_span`; `[flow]` `atmosphere` (+ `altitude`) or `density` + `speed_of_sound`. When a
   derived file sets one of them, the alternatives it inherited are dropped, so a derived file
@@ -175,7 +185,16 @@ def reference_markdown(registry: Registry) -> str:
             if required
             else (f'optional, default kind "{default_kind}"' if default_kind else "optional")
         )
-        lines += [f"### `[{section}]` ({note})", ""]
+        heading = (
+            f"`[{section}]` or `[[{section}]]`" if section in NAMED_ARRAYS else f"`[{section}]`"
+        )
+        lines += [f"### {heading} ({note})", ""]
+        if section in NAMED_ARRAYS:
+            lines += [
+                f"Each `[[{section}]]` entry also takes `name` (default: its kind), unique in "
+                f"the case; see *Actuators merge by name* above.",
+                "",
+            ]
         if not kinds:
             lines += ["No built-in kind yet.", ""]
         for registration in kinds:

@@ -266,6 +266,13 @@ PROVIDER_TABLES: dict[str, tuple[bool, str | None]] = {
 }
 
 ARRAY_TABLES = ("simulation",)
+
+#: Provider tables that may also be an array of tables, ``[[actuator]]``, one entry per
+#: provider, each named by its ``name`` key (default: its kind); a single table is a
+#: one-element array. Entries merge over a base's by name (``aeroscale.case.compose``).
+NAMED_ARRAYS = ("actuator",)
+#: A named entry's ``name``: a bare TOML key, so that ``--set actuator.NAME.KEY=...`` reaches it.
+ENTRY_NAME = r"^[A-Za-z0-9_-]+$"
 TOP_LEVEL_KEYS = ("schema", "extends")
 
 #: Keys that stand in for one another, per table: a case gives one group. When a derived file

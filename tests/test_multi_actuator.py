@@ -1,0 +1,226 @@
+"""Several control inputs: ``[[actuator]]`` arrays (composition, validation, origins, schema) and
+the ``pzt-twist`` actuator (a pitching moment applied directly, limited by the PZT layers)."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import jsonschema
+import numpy as np
+import pytest
+from aeroscale_actuators.pzt import PztActuator, PztSettings
+from aeroscale_actuators.twist import TwistActuator, TwistSettings
+
+from aeroscale.case.compose import parse_modifier
+from aeroscale.case.jsonschema import case_json_schema
+from aeroscale.case.load import load_case
+from aeroscale.case.render import render_resolved
+from aeroscale.errors import CaseError
+from tests._control_plant import PAPER_SCALES
+from tests.conftest import CASES
+
+CONTROL = CASES / "presente2001" / "full_scale_control.toml"
+INCH = 0.0254
+PSI = 4.4482216152605 / INCH**2
+
+
+def _case(tmp_path, text: str, name: str = "derived", modifiers=()):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'schema = 1\nextends = "{CONTROL}"\n\n[case]\nname = "{name}"\n\n{text}')
+    return load_case(path, modifiers=[parse_modifier(m) for m in modifiers])
+
+
+def _problems(tmp_path, text: str, modifiers=()) -> list[str]:
+    with pytest.raises(CaseError) as info:
+        _case(tmp_path, text, modifiers=modifiers)
+    return [p.format().replace(f"{tmp_path}/", "") for p in info.value.problems]
+
+
+TWIST = '[[actuator]]\nkind = "pzt-twist"\n'
+
+
+# ---------------------------------------------------------------------- the twist actuator
+
+
+def test_twist_moment_limit_by_hand() -> None:
+    """M_α,max = 4 b E_a t_P Z_ma min(ε_max, d₃₁V/t_P)/(0.75 l), the paper's plate, b = 35 in."""
+    b = 35 * INCH
+    strain = min(200e-6, 7.09e-9 * 200 / 0.11667)  # 12.15 µε: the voltage governs
+    torque = 4 * b * 8.70e6 * PSI * (0.11667 * INCH) * (0.70117 * INCH) * strain
+    by_hand = torque / (0.75 * 26.33 * 0.3048)
+    twist = TwistActuator(TwistSettings())
+    # the same arithmetic in another order: agreement to a few ulps
+    assert twist.max_section_moment(b) == pytest.approx(by_hand, rel=1e-12)
+    assert by_hand == pytest.approx(22.73, abs=0.01)  # the value quoted in docs/theory.md
+    limits = twist.limits(PAPER_SCALES)
+    assert (limits.deflection, limits.rate) == (math.inf, math.inf)  # it moves no surface
+    assert limits.hinge_moment == pytest.approx(by_hand / PAPER_SCALES.moment_per_span, rel=1e-12)
+    # the strain at the limit is the strain limit, and the voltage at it the voltage limit
+    peak = twist.moment_metrics(np.array([0.0, -limits.hinge_moment]), PAPER_SCALES)
+    assert peak["peak_strain"] == pytest.approx(strain, rel=1e-12)
+    assert peak["peak_voltage"] == pytest.approx(200.0, rel=1e-12)
+
+
+def test_twist_limits_strain_governs_and_max_moment_caps() -> None:
+    b = 35 * INCH
+    loose = TwistActuator(TwistSettings(max_voltage=1e6))  # type: ignore[arg-type]
+    ratio = loose.max_section_moment(b) / TwistActuator(TwistSettings()).max_section_moment(b)
+    assert ratio == pytest.approx(200e-6 / (7.09e-9 * 200 / 0.11667), rel=1e-12)
+    capped = TwistActuator(TwistSettings(max_moment="5 N*m/m"))  # type: ignore[arg-type]
+    assert capped.max_section_moment(b) == 5.0
+    off = TwistActuator(TwistSettings(max_moment=0.0))  # type: ignore[arg-type]
+    assert off.limits(PAPER_SCALES).hinge_moment == 0.0
+
+
+def test_twist_direction_and_power() -> None:
+    twist = TwistActuator(TwistSettings())
+    assert twist.force_directions(3)[:, 0].tolist() == [0.0, 1.0, 0.0]
+    assert twist.force_directions(2)[:, 0].tolist() == [0.0, 1.0]
+    assert twist.surface is None
+    moment, rate = np.array([1.0, -2.0, 3.0]), np.array([0.5, 0.5, -1.0])
+    power = twist.power(moment, np.zeros(3), rate, None, PAPER_SCALES)  # type: ignore[arg-type]
+    assert power.tolist() == [0.5, -1.0, -3.0]  # moment × pitch rate, exactly
+
+
+def test_pzt_keeps_its_settings_after_sharing_the_layers() -> None:
+    """The PZT layer keys moved to a shared base: pzt reads the same keys and defaults."""
+    s = PztSettings(max_deflection=0.1, max_rate=1.0, max_hinge_moment=10.0)  # type: ignore[arg-type]
+    assert s.actuator_thickness == pytest.approx(0.11667 * INCH, rel=1e-15)
+    assert s.semispan == pytest.approx(26.33 * 0.3048, rel=1e-15)
+    assert PztActuator.surface == "flap" and PztActuator.kind == "pzt"
+
+
+# ---------------------------------------------------------------------- the case language
+
+
+def test_one_twist_entry_is_added_to_the_base_flap(tmp_path) -> None:
+    case = _case(tmp_path, TWIST)
+    assert [(a.name, a.kind) for a in case.actuators] == [
+        ("flap", "flap"),
+        ("pzt-twist", "pzt-twist"),
+    ]
+    assert case.provider("actuator") is case.actuators[0].instance
+    assert [a["name"] for a in case.settings["actuator"]] == ["flap", "pzt-twist"]
+    # the base's flap keeps the origin of its values; the new entry has its own
+    base_line = CONTROL.read_text().splitlines().index('kind = "flap"') + 1
+    assert case.origins[("actuator", 0, "kind")].line == base_line
+    assert case.origins[("actuator", 1, "kind")].file.endswith("derived.toml")
+    # the resolved case is a whole case of its own
+    resolved = tomllib.loads(render_resolved(case))
+    assert [a["kind"] for a in resolved["actuator"]] == ["flap", "pzt-twist"]
+
+
+def test_a_single_table_keeps_its_form(tmp_path) -> None:
+    case = _case(tmp_path, '[actuator]\nmax_rate = "45 deg/s"\n')
+    assert isinstance(case.settings["actuator"], dict) and "name" not in case.settings["actuator"]
+    assert case.settings["actuator"]["max_rate"] == pytest.approx(math.radians(45.0))
+    assert [a.name for a in case.actuators] == ["flap"]
+
+
+def test_entries_merge_by_name_and_redeclare(tmp_path) -> None:
+    # the derived file changes the base's flap by naming it, and adds a named twist
+    case = _case(
+        tmp_path,
+        '[[actuator]]\nkind = "flap"\nmax_rate = "45 deg/s"\n\n'
+        '[[actuator]]\nname = "twist"\nkind = "pzt-twist"\nmax_moment = "10 N*m/m"\n',
+    )
+    flap, twist = case.settings["actuator"]
+    assert flap["max_rate"] == pytest.approx(math.radians(45.0))
+    assert flap["max_deflection"] == pytest.approx(math.radians(4.0))  # kept from the base
+    assert (twist["name"], twist["max_moment"]) == ("twist", 10.0)
+    # a different kind under the base's name is a redeclare: none of the flap's keys leak
+    case = _case(tmp_path, '[[actuator]]\nname = "flap"\nkind = "pzt-twist"\n')
+    (only,) = case.settings["actuator"]
+    assert only["kind"] == "pzt-twist" and "max_rate" not in only
+
+
+def test_set_reaches_an_entry_by_name_or_index(tmp_path) -> None:
+    by_name = _case(tmp_path, TWIST, modifiers=["actuator.pzt-twist.max_moment=0"])
+    assert by_name.settings["actuator"][1]["max_moment"] == 0.0
+    assert by_name.origins[("actuator", 1, "max_moment")].option is not None
+    by_index = _case(tmp_path, TWIST, modifiers=["actuator.0.max_rate=1.0"])
+    assert by_index.settings["actuator"][0]["max_rate"] == 1.0
+    # and a single table is addressed by its name too
+    single = load_case(CONTROL, modifiers=[parse_modifier("actuator.flap.max_rate=1.0")])
+    assert single.settings["actuator"][0]["max_rate"] == 1.0
+
+
+@pytest.mark.parametrize(
+    ("modifier", "expected"),
+    [
+        (
+            "actuator.max_rate=1",
+            "--set actuator.max_rate=1: actuator: an [[actuator]] entry over the base's needs "
+            "a name or a kind (the base's entries are flap, pzt-twist",
+        ),
+        (
+            "actuator.5.max_rate=1",
+            "--set actuator.5.max_rate=1: actuator.5: actuator has 2 entries; there is no "
+            "entry 5 (indexes start at 0 and end at 1, or name the entry: flap, pzt-twist)",
+        ),
+        (
+            "actuator.pzt-twist.bogus=1",
+            "--set actuator.pzt-twist.bogus=1: [actuator] bogus: unknown key (known keys: "
+            "name, kind,",
+        ),
+    ],
+)
+def test_bad_set_of_an_entry(tmp_path, modifier, expected) -> None:
+    problems = _problems(tmp_path, TWIST, [modifier])
+    assert len(problems) == 1 and problems[0].startswith(expected), problems
+
+
+def test_two_inputs_on_the_flap_are_refused(tmp_path) -> None:
+    text = (
+        '[[actuator]]\nkind = "pzt"\nmax_deflection = "4 deg"\nmax_rate = "90 deg/s"\n'
+        'max_hinge_moment = "729.3 lbf*in/in"\n'
+    )
+    (problem,) = _problems(tmp_path, text)
+    base_line = CONTROL.read_text().splitlines().index('kind = "flap"') + 1
+    assert problem.startswith(
+        f'derived.toml:8: [actuator] kind: two [[actuator]] entries move the flap: "flap" '
+        f'({CONTROL}:{base_line} (inherited via derived.toml)) and "pzt" '
+        "(at most one actuator per surface"
+    ), problem
+
+
+def test_duplicate_names_are_refused(tmp_path) -> None:
+    problems = _problems(tmp_path, TWIST + "\n" + TWIST)
+    assert problems == [
+        'derived.toml:11: [actuator] kind: duplicate actuator name "pzt-twist" (also '
+        "derived.toml:8) (give each [[actuator]] its own name = ...)"
+    ]
+    named = '[[actuator]]\nname = "a"\nkind = "pzt-twist"\n'
+    problems = _problems(tmp_path, named + "\n" + named)
+    assert problems[0].startswith('derived.toml:12: [actuator] name: duplicate actuator name "a" (also derived.toml:8)')
+
+
+@pytest.mark.parametrize(
+    ("entry", "expected"),
+    [
+        ('name = "two words"', "derived.toml:9: [actuator] name: expected a name of letters"),
+        ("name = 3", "derived.toml:9: [actuator] name: expected a name of letters"),
+        ('kind = "twist"', 'derived.toml:8: [actuator] kind: unknown kind "twist"'),
+        ("max_moment = -1.0", "derived.toml:9: [actuator] max_moment: must be ≥ 0"),
+        ("voltage = 1", "derived.toml:9: [actuator] voltage: unknown key (did you mean"),
+    ],
+)
+def test_bad_entries_name_their_line(tmp_path, entry, expected) -> None:
+    kind = 'kind = "pzt-twist"'
+    text = (
+        f"[[actuator]]\n{kind}\n{entry}\n"
+        if not entry.startswith("kind")
+        else f"[[actuator]]\n{entry}\n"
+    )
+    problems = _problems(tmp_path, text)
+    assert any(p.startswith(expected) for p in problems), problems
+
+
+def test_json_schema_takes_a_table_or_an_array(registry) -> None:
+    validator = jsonschema.Draft202012Validator(case_json_schema(registry))
+    derived = 'schema = 1\nextends = "b.toml"\n'
+    assert validator.is_valid(tomllib.loads(derived + TWIST + 'name = "t"\n'))
+    assert validator.is_valid(tomllib.loads(derived + "[actuator]\nmax_rate = 1.0\n"))
+    assert not validator.is_valid(tomllib.loads(derived + TWIST + 'name = "a b"\n'))
+    assert not validator.is_valid(tomllib.loads(derived + TWIST + "volts = 1\n"))

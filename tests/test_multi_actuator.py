@@ -64,12 +64,12 @@ def test_twist_moment_limit_by_hand() -> None:
 
 def test_twist_limits_strain_governs_and_max_moment_caps() -> None:
     b = 35 * INCH
-    loose = TwistActuator(TwistSettings(max_voltage=1e6))  # type: ignore[arg-type]
+    loose = TwistActuator(TwistSettings(max_voltage=1e6))
     ratio = loose.max_section_moment(b) / TwistActuator(TwistSettings()).max_section_moment(b)
     assert ratio == pytest.approx(200e-6 / (7.09e-9 * 200 / 0.11667), rel=1e-12)
     capped = TwistActuator(TwistSettings(max_moment="5 N*m/m"))  # type: ignore[arg-type]
     assert capped.max_section_moment(b) == 5.0
-    off = TwistActuator(TwistSettings(max_moment=0.0))  # type: ignore[arg-type]
+    off = TwistActuator(TwistSettings(max_moment=0.0))
     assert off.limits(PAPER_SCALES).hinge_moment == 0.0
 
 
@@ -85,7 +85,7 @@ def test_twist_direction_and_power() -> None:
 
 def test_pzt_keeps_its_settings_after_sharing_the_layers() -> None:
     """The PZT layer keys moved to a shared base: pzt reads the same keys and defaults."""
-    s = PztSettings(max_deflection=0.1, max_rate=1.0, max_hinge_moment=10.0)  # type: ignore[arg-type]
+    s = PztSettings(max_deflection=0.1, max_rate=1.0, max_hinge_moment=10.0)
     assert s.actuator_thickness == pytest.approx(0.11667 * INCH, rel=1e-15)
     assert s.semispan == pytest.approx(26.33 * 0.3048, rel=1e-15)
     assert PztActuator.surface == "flap" and PztActuator.kind == "pzt"
@@ -193,7 +193,9 @@ def test_duplicate_names_are_refused(tmp_path) -> None:
     ]
     named = '[[actuator]]\nname = "a"\nkind = "pzt-twist"\n'
     problems = _problems(tmp_path, named + "\n" + named)
-    assert problems[0].startswith('derived.toml:12: [actuator] name: duplicate actuator name "a" (also derived.toml:8)')
+    assert problems[0].startswith(
+        'derived.toml:12: [actuator] name: duplicate actuator name "a" (also derived.toml:8)'
+    )
 
 
 @pytest.mark.parametrize(

@@ -41,8 +41,8 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 
 from aeroscale import hookimpl
-from aeroscale.contracts import ActuatorLimits
 from aeroscale.errors import AnalysisError
+from aeroscale.model.simulation import ActuatorLimits  # aeroscale.contracts after issue 11
 from aeroscale.providers import ActuatorProvider, FloatArray, Provider
 from aeroscale.settings import Settings, setting
 from aeroscale_actuators._piezo import PiezoLayerSettings

@@ -226,3 +226,52 @@ def test_json_schema_takes_a_table_or_an_array(registry) -> None:
     assert validator.is_valid(tomllib.loads(derived + "[actuator]\nmax_rate = 1.0\n"))
     assert not validator.is_valid(tomllib.loads(derived + TWIST + 'name = "a b"\n'))
     assert not validator.is_valid(tomllib.loads(derived + TWIST + "volts = 1\n"))
+
+
+# ---------------------------------------------------------------------- per-actuator metrics
+
+
+def test_actuator_metrics_closed_form() -> None:
+    """A held moment u on a coordinate moving at constant speed v: P̄ = u v on every step, so
+    the energy is u v T and the windowed average u v, exactly (sums of equal terms: 1e-12)."""
+    from aeroscale.model.actuation import actuator_result
+
+    time = np.linspace(0.0, 10.0, 1001)
+    u, v = 0.25, -0.5  # a negative power: energy returned by the flow is neglected
+    for sign in (1.0, -1.0):
+        result = actuator_result(
+            name="flap",
+            kind="flap",
+            inputs=("flap.hinge_moment",),
+            time=time,
+            moment=np.full(time.size, u),
+            saturation=np.where(time < 2.5, 1, 0).astype(np.int8),
+            displacement=sign * v * time,
+            rate=np.full(time.size, sign * v),
+            moves_surface=True,
+            power=lambda m, q, r: m * r,
+            window=(2.0, 6.0),
+        )
+        expected = max(sign * u * v, 0.0)
+        assert result.energy == pytest.approx(expected * 10.0, rel=1e-12, abs=1e-15)
+        assert result.average_power == pytest.approx(expected, rel=1e-12, abs=1e-15)
+        assert result.saturation_fraction == pytest.approx(0.25, abs=1e-12)  # 250 of 1000 steps
+        assert (result.peak_moment, result.peak_deflection) == (u, pytest.approx(5.0))
+        doc = result.to_json(moment_per_span=2.0, pitch_frequency=3.0)
+        assert doc["peak_moment"] == 0.5 and doc["peak_rate"] == pytest.approx(1.5)
+        assert doc["energy"] == pytest.approx(2.0 * expected * 10.0, abs=1e-15)  # J/m
+    no_surface = actuator_result(
+        name="t",
+        kind="pzt-twist",
+        inputs=("t.moment",),
+        time=time,
+        moment=np.zeros(time.size),
+        saturation=np.zeros(time.size, dtype=np.int8),
+        displacement=time,
+        rate=np.ones(time.size),
+        moves_surface=False,
+        power=lambda m, q, r: m * r,
+        window=None,
+    )
+    doc = no_surface.to_json(1.0, 1.0)
+    assert "peak_deflection" not in doc and doc["average_power"] is None and doc["energy"] == 0.0

@@ -18,8 +18,9 @@ Nondimensional throughout (t̄ = ω_α t; u = H/(m b² ω_α²); P̄ = P/(m b² 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -54,6 +55,12 @@ class ActuatorResult:
         ∫ max(P̄, 0) dt̄ over the whole run: the energy it supplied (returned energy neglected).
     extra : dict
         The actuator's own metrics (e.g. a piezoelectric actuator's peak strain and voltage).
+    columns : tuple of int
+        Its inputs' columns in the plant's B_u (and the response's input arrays).
+    limit : float
+        Its magnitude limit |u| ≤ H̄_max (``math.inf`` when unlimited).
+    power : ndarray, shape (N,)
+        Its instantaneous power P̄ at the samples (for plots; the averages use step values).
     """
 
     name: str
@@ -66,6 +73,9 @@ class ActuatorResult:
     average_power: float | None
     energy: float
     extra: dict[str, Any]
+    columns: tuple[int, ...] = ()
+    limit: float = math.inf
+    power: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     def to_json(self, moment_per_span: float, pitch_frequency: float) -> dict[str, Any]:
         """SI per unit span: N·m/m, rad, rad/s, W/m, J/m (nondimensional values alongside)."""
@@ -114,6 +124,8 @@ def actuator_result(
     power: PowerModel,
     window: tuple[float, float] | None,
     extra: dict[str, Any] | None = None,
+    columns: tuple[int, ...] = (),
+    limit: float = math.inf,
 ) -> ActuatorResult:
     """The metrics of one actuator (one input column) in a response of N samples.
 
@@ -156,6 +168,9 @@ def actuator_result(
         average_power=average,
         energy=float(np.sum(positive)),
         extra=dict(extra or {}),
+        columns=columns,
+        limit=limit,
+        power=np.asarray(power(moment, np.asarray(displacement), np.asarray(rate)), dtype=float),
     )
 
 

@@ -47,6 +47,8 @@ def test_simulated_responses_respect_the_actuator_limits(path):
     case = load_case(path)
     document = run(case).to_json()
     limits = case.settings["actuator"]
+    if isinstance(limits, list):  # [[actuator]]: the flap comes first (each input's limits:
+        limits = limits[0]  # tests/test_multi_actuator.py)
     assert document["simulations"]
     for simulation in document["simulations"]:
         # The saturation model guarantees the limits at every sample; allow round-off only.

@@ -8,7 +8,7 @@ from collections.abc import Callable
 from typing import Any
 
 from aeroscale.case.compose import KeyPath
-from aeroscale.case.model import Case
+from aeroscale.case.model import Case, ResolvedProvider
 
 _BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
 
@@ -97,7 +97,7 @@ def render_resolved(case: Case) -> str:
         f"# resolved case {case.name!r}: quantities in SI units, angles in radians",
         "# providers: "
         + ", ".join(
-            f"[{p.section}] {p.kind} from {p.plugin} {p.version}" for p in case.providers.values()
+            f"[{p.section}] {p.kind} from {p.plugin} {p.version}" for p in _every_provider(case)
         ),
     ]
     section = case.settings.get("section", {})
@@ -117,3 +117,12 @@ def render_resolved(case: Case) -> str:
     if len(case.chain) > 1:
         header.append("# composed from: " + " ← ".join(reversed(case.chain)))
     return "\n".join(header) + "\n" + dumps(case.settings)
+
+
+def _every_provider(case: Case) -> list[ResolvedProvider]:
+    """The case's providers, every ``[[actuator]]`` entry included (in place of the first)."""
+    out: list[ResolvedProvider] = []
+    for section, resolved in case.providers.items():
+        many = section == "actuator" and len(case.actuators) > 1
+        out += list(case.actuators) if many else [resolved]
+    return out

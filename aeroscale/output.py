@@ -210,4 +210,26 @@ def summary(results: Results, case: Case) -> str:
                 f"{_cell(sim.get('average_power'), 11, '.3g')}  "
                 f"{'yes' if sim['saturated'] else 'no':10}{sim.get('outcome', '')}"
             )
+            lines += _actuator_lines(sim.get("actuators") or [])
     return "\n".join(lines)
+
+
+def _actuator_lines(actuators: list[dict[str, Any]]) -> list[str]:
+    """One line per actuator of a simulation with several (one: the row above says it all)."""
+    if len(actuators) < 2:
+        return []
+    out = []
+    for a in actuators:
+        surface = (
+            f", |β| {math.degrees(a['peak_deflection']):.3f}°, "
+            f"|dβ/dt| {math.degrees(a['peak_rate']):.3g}°/s"
+            if a.get("peak_deflection") is not None
+            else ""
+        )
+        power = "—" if a.get("average_power") is None else f"{a['average_power']:.3g} W/m"
+        out.append(
+            f"  · {a['name']} ({a['kind']}): peak {a['peak_moment']:.4g} N·m/m{surface}, "
+            f"at a limit {a['saturation_fraction']:.0%} of steps, P_av {power}, "
+            f"energy {a['energy']:.3g} J/m"
+        )
+    return out

@@ -56,7 +56,7 @@ def case_json_schema(registry: Registry) -> dict[str, Any]:
             properties[section] = {"anyOf": [one, {"type": "array", "items": one}]}
         elif alternatives:
             properties[section] = {"oneOf": alternatives}
-    from aeroscale.model.simulation import SimulationSettings
+    from aeroscale.case.simulation import SimulationSettings
 
     properties["simulation"] = {
         "type": "array",

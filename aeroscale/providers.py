@@ -222,10 +222,6 @@ class ActuatorProvider(Provider):
     """
 
     section: ClassVar[str] = "actuator"
-    #: The structural degree of freedom (a name of ``aeroscale.contracts.DOF_NAMES``) whose
-    #: surface the input moves, e.g. ``"flap"``; ``None`` for an input that moves no surface
-    #: of its own (a moment applied directly). A case may have at most one actuator per surface.
-    surface: ClassVar[str | None] = None
 
     @abc.abstractmethod
     def force_directions(self, dof: int) -> FloatArray:

@@ -53,7 +53,7 @@ def test_twist_moment_limit_by_hand() -> None:
     # the same arithmetic in another order: agreement to a few ulps
     assert twist.max_section_moment(b) == pytest.approx(by_hand, rel=1e-12)
     assert by_hand == pytest.approx(22.73, abs=0.01)  # the value quoted in docs/theory.md
-    limits = twist.limits(PAPER_SCALES)
+    (limits,) = twist.limits(PAPER_SCALES)
     assert (limits.deflection, limits.rate) == (math.inf, math.inf)  # it moves no surface
     assert limits.hinge_moment == pytest.approx(by_hand / PAPER_SCALES.moment_per_span, rel=1e-12)
     # the strain at the limit is the strain limit, and the voltage at it the voltage limit
@@ -70,14 +70,14 @@ def test_twist_limits_strain_governs_and_max_moment_caps() -> None:
     capped = TwistActuator(TwistSettings(max_moment="5 N*m/m"))  # type: ignore[arg-type]
     assert capped.max_section_moment(b) == 5.0
     off = TwistActuator(TwistSettings(max_moment=0.0))
-    assert off.limits(PAPER_SCALES).hinge_moment == 0.0
+    assert off.limits(PAPER_SCALES)[0].hinge_moment == 0.0
 
 
 def test_twist_direction_and_power() -> None:
     twist = TwistActuator(TwistSettings())
     assert twist.force_directions(3)[:, 0].tolist() == [0.0, 1.0, 0.0]
     assert twist.force_directions(2)[:, 0].tolist() == [0.0, 1.0]
-    assert twist.surface is None
+    assert twist.surfaces(3) == (None,) and twist.input_names(3) == ("pzt-twist.moment",)
     moment, rate = np.array([1.0, -2.0, 3.0]), np.array([0.5, 0.5, -1.0])
     power = twist.power(moment, np.zeros(3), rate, None, PAPER_SCALES)  # type: ignore[arg-type]
     assert power.tolist() == [0.5, -1.0, -3.0]  # moment × pitch rate, exactly
@@ -88,7 +88,7 @@ def test_pzt_keeps_its_settings_after_sharing_the_layers() -> None:
     s = PztSettings(max_deflection=0.1, max_rate=1.0, max_hinge_moment=10.0)
     assert s.actuator_thickness == pytest.approx(0.11667 * INCH, rel=1e-15)
     assert s.semispan == pytest.approx(26.33 * 0.3048, rel=1e-15)
-    assert PztActuator.surface == "flap" and PztActuator.kind == "pzt"
+    assert PztActuator(s).surfaces(3) == (2,) and PztActuator.kind == "pzt"
 
 
 # ---------------------------------------------------------------------- the case language

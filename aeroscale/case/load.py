@@ -39,9 +39,10 @@ from aeroscale.case.schema import (
     StabilitySettings,
     schema_problem,
 )
+from aeroscale.contracts import DOF_NAMES
 from aeroscale.errors import CaseError, PluginError, did_you_mean
 from aeroscale.model.section import FlapProperties, Scales, TypicalSection
-from aeroscale.providers import CaseContext, Provider
+from aeroscale.providers import ActuatorProvider, CaseContext, Provider
 from aeroscale.registry import Registry
 from aeroscale.settings import Settings
 
@@ -209,6 +210,9 @@ def _resolve(
                 speed_of_sound=sound,
                 mass_ratio=mass_ratio,
             )
+    if section is not None:
+        for name, entries in named.items():
+            _one_per_surface(name, entries, section.dof, c)
     if section is not None and flow is not None and not c.problems:
         context = CaseContext(
             section=section,
@@ -342,7 +346,6 @@ def _resolve_named(
     own with a unique ``name`` (default its kind), at most one per surface it moves."""
     out: list[ResolvedProvider] = []
     seen: dict[str, int] = {}
-    surfaces: dict[str, tuple[int, str]] = {}
     for index, entry in enumerate(document[name]):
         table = (name, index)
         if not isinstance(entry, dict):
@@ -375,23 +378,38 @@ def _resolve_named(
             )
             continue
         seen[resolved.name] = index
-        surface = getattr(type(resolved.instance), "surface", None)
-        if surface is not None and surface in surfaces:
-            first, first_name = surfaces[surface]
-            at = locate(c.origins, (name, first, "kind"), c.fallback).format()
-            c.add(
-                f"two [[{name}]] entries move the {surface}: {show(first_name)} ({at}) and "
-                f"{show(resolved.name)}",
-                table,
-                ("kind",),
-                f"at most one {name} per surface: remove one, or use a kind that moves no "
-                "surface (a moment applied directly)",
-            )
-            continue
-        if surface is not None:
-            surfaces[surface] = (index, resolved.name)
         out.append(resolved)
     return out
+
+
+def _one_per_surface(
+    name: str, entries: list[ResolvedProvider], dof: int, c: ProblemCollector
+) -> None:
+    """Refuse two entries of ``[[name]]`` that move the same surface (each one's
+    ``surfaces(dof)``): the time loop models one input per surface's stops."""
+    moved: dict[int, tuple[int, str]] = {}
+    for index, entry in enumerate(entries):
+        instance = entry.instance
+        assert isinstance(instance, ActuatorProvider)
+        try:
+            surfaces = [s for s in instance.surfaces(dof) if s is not None]
+        except Exception:
+            continue
+        for surface in surfaces:
+            label = DOF_NAMES[surface] if 0 <= surface < len(DOF_NAMES) else f"q[{surface}]"
+            if surface in moved:
+                first, first_name = moved[surface]
+                at = locate(c.origins, (name, first, "kind"), c.fallback).format()
+                c.add(
+                    f"two [[{name}]] entries move the {label}: {show(first_name)} ({at}) and "
+                    f"{show(entry.name)}",
+                    (name, index),
+                    ("kind",),
+                    f"at most one {name} per surface: remove one, or use a kind that moves no "
+                    "surface (a moment applied directly)",
+                )
+            else:
+                moved[surface] = (index, entry.name)
 
 
 def _resolve_provider(

@@ -46,7 +46,6 @@ class FlapActuator(ActuatorProvider):
     """External hinge moment on a trailing-edge flap, with deflection, rate and moment limits."""
 
     kind: ClassVar[str] = "flap"
-    surface: ClassVar[str | None] = "flap"
     summary: ClassVar[str] = "Trailing-edge flap: hinge-moment input, saturating limits"
     Settings: ClassVar[type[Settings]] = FlapSettings
 

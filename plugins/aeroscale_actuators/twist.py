@@ -41,8 +41,7 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 
 from aeroscale import hookimpl
-from aeroscale.errors import AnalysisError
-from aeroscale.model.simulation import ActuatorLimits  # aeroscale.contracts after issue 11
+from aeroscale.contracts import ActuatorLimits
 from aeroscale.providers import ActuatorProvider, FloatArray, Provider
 from aeroscale.settings import Settings, setting
 from aeroscale_actuators._piezo import PiezoLayerSettings
@@ -72,7 +71,6 @@ class TwistActuator(ActuatorProvider):
     """Piezoelectric twist: a pitching moment on the section, limited by the PZT layers."""
 
     kind: ClassVar[str] = "pzt-twist"
-    surface: ClassVar[str | None] = None
     summary: ClassVar[str] = "Piezoelectric twist: a direct pitching moment, PZT-limited"
     Settings: ClassVar[type[Settings]] = TwistSettings
 
@@ -84,11 +82,12 @@ class TwistActuator(ActuatorProvider):
         column[PITCH, 0] = 1.0
         return column
 
-    def flap_index(self, dof: int) -> int:
-        raise AnalysisError(
-            f"a '{self.kind}' actuator moves no surface: it has no flap index",
-            "use it with an analysis that takes inputs without a surface",
-        )
+    def surfaces(self, dof: int) -> tuple[int | None, ...]:
+        """The one input moves no surface."""
+        return (None,)
+
+    def input_names(self, dof: int) -> tuple[str, ...]:
+        return (f"{self.kind}.moment",)
 
     def max_section_moment(self, semichord: float) -> float:
         """M_α,max per unit span, N·m/m (module docstring)."""
@@ -96,10 +95,10 @@ class TwistActuator(ActuatorProvider):
         plate = o.torque_per_strain(semichord) * o.strain_limit() / (o.station * o.semispan)
         return plate if o.max_moment is None else min(plate, o.max_moment)
 
-    def limits(self, scales: Scales) -> ActuatorLimits:
+    def limits(self, scales: Scales) -> tuple[ActuatorLimits, ...]:
         """No deflection or rate limit (no surface); |M̄_α| ≤ M_α,max / (m b² ω_α²)."""
         moment = self.max_section_moment(scales.semichord) / scales.moment_per_span
-        return ActuatorLimits(deflection=math.inf, rate=math.inf, hinge_moment=moment)
+        return (ActuatorLimits(deflection=math.inf, rate=math.inf, hinge_moment=moment),)
 
     def power(
         self,

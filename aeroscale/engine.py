@@ -674,6 +674,9 @@ def closed_loop(
     assert isinstance(controller, ControllerProvider) and isinstance(actuator, ActuatorProvider)
     observer = case.provider("observer")
     assert observer is None or isinstance(observer, ObserverProvider)
+    # every [[actuator]] entry in order (their inputs concatenated), or the one actuator
+    inputs: Any = [a.instance for a in case.actuators] if len(case.actuators) > 1 else actuator
+    names = [a.name for a in case.actuators]
     if ol.flutter is None:
         raise AnalysisError(
             "closed-loop speeds are multiples of the open-loop flutter speed, and the case "
@@ -683,7 +686,7 @@ def closed_loop(
     flutter_speed = ol.flutter.speed
     mach = ol.locus_mach
     model = system.model(mach)
-    b = actuated_plant(model, ol.locus.speeds[0], actuator, case.scales).b_u
+    b = actuated_plant(model, ol.locus.speeds[0], inputs, case.scales).b_u
     notes: list[str] = []
     if ol.method != "p":
         # The plant is the RFA state space; its own neutral point is the p-method V̄_F.
@@ -702,7 +705,7 @@ def closed_loop(
         return (mach if mach_dependent else flight, mach if mach_dependent else None, flight)
 
     def gain_at(speed: float) -> Any:
-        return design_gain(model, speed, actuator, controller, case.scales)
+        return design_gain(model, speed, inputs, controller, case.scales)
 
     ratios = sorted({r for sim in case.simulations for r in sim.speed_ratios} or {1.0})
     rows = []
@@ -732,11 +735,12 @@ def closed_loop(
                 model,
                 speed,
                 settings,
-                actuator,
+                inputs,
                 controller,
                 observer,
                 case.scales,
                 speed_ratio=ratio,
+                names=names,
             )
             if result.overflow_at is not None:
                 notes.append(

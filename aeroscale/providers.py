@@ -270,9 +270,10 @@ class ActuatorProvider(Provider):
         hinge_moment : ndarray, shape (nt,)
             The actuator's (primary) input, e.g. the hinge moment H̄.
         deflection : ndarray, shape (nt,)
-            β, rad, of the surface it moves (zeros when it moves none).
+            β, rad, of the surface it moves; for an input that moves no surface, the
+            displacement along its force direction d, dᵀq (α for a pitching moment).
         rate : ndarray, shape (nt,)
-            β' = dβ/dt̄.
+            β' = dβ/dt̄ (or dᵀq').
         section : TypicalSection
         scales : Scales
         """
@@ -281,6 +282,11 @@ class ActuatorProvider(Provider):
         self, deflection: FloatArray, rate: FloatArray, section: TypicalSection, scales: Scales
     ) -> dict[str, float | bool]:
         """Extra actuator-specific results of a response (default: none)."""
+        return {}
+
+    def input_metrics(self, moment: FloatArray, scales: Scales) -> dict[str, float | bool]:
+        """Extra results of the input's history u(t̄), shape (nt,), reported in the actuator's
+        entry of a simulation's ``actuators`` list (default: none)."""
         return {}
 
 

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from aeroscale.contracts import DOF_NAMES, ActuatorLimits, ComplexArray, FloatArray
+from aeroscale.model.actuation import ActuatorResult
 from aeroscale.model.section import Scales, TypicalSection
 from aeroscale.model.stability import DivergencePoint, FlutterPoint, RootLocus
 from aeroscale.model.timeloop import (
@@ -248,6 +249,9 @@ class SimulationResult:
     #: t̄ at which the response left the finite range and its record was cut (see
     #: :func:`finite_part`); ``None`` when it did not.
     overflow_at: float | None = None
+    #: Per actuator (``[[actuator]]`` entry), what it did and cost (aeroscale.model.actuation);
+    #: reported as the document's ``actuators`` list.
+    actuators: tuple[ActuatorResult, ...] = ()
 
     # -- convenience views -------------------------------------------------------------------
     @property
@@ -411,6 +415,12 @@ class SimulationResult:
             err = self.response.estimates - self.response.states
             doc["final_estimate_error"] = float(np.max(np.abs(err[-tail:])))
         doc.update(self.extra)
+        if self.actuators:
+            per_span, frequency = self.scales.moment_per_span, self.scales.pitch_frequency
+            window = self.outcome not in ("diverged", "forced")  # as the averages above
+            doc["actuators"] = [
+                a.to_json(per_span, frequency, window_valid=window) for a in self.actuators
+            ]
         return doc
 
 

@@ -57,7 +57,7 @@ def test_twist_moment_limit_by_hand() -> None:
     assert (limits.deflection, limits.rate) == (math.inf, math.inf)  # it moves no surface
     assert limits.hinge_moment == pytest.approx(by_hand / PAPER_SCALES.moment_per_span, rel=1e-12)
     # the strain at the limit is the strain limit, and the voltage at it the voltage limit
-    peak = twist.moment_metrics(np.array([0.0, -limits.hinge_moment]), PAPER_SCALES)
+    peak = twist.input_metrics(np.array([0.0, -limits.hinge_moment]), PAPER_SCALES)
     assert peak["peak_strain"] == pytest.approx(strain, rel=1e-12)
     assert peak["peak_voltage"] == pytest.approx(200.0, rel=1e-12)
 

@@ -8,9 +8,18 @@ of an observer and a disturbance input B_w. Every call into a provider goes thro
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
-from aeroscale.contracts import FeedbackLaw, FloatArray, Plant, linear_gain, state_names
+from aeroscale.contracts import (
+    ActuatorLimits,
+    FeedbackLaw,
+    FloatArray,
+    Plant,
+    linear_gain,
+    state_names,
+)
 from aeroscale.engine import provider_call
 from aeroscale.model.section import Scales
 from aeroscale.model.statespace import AeroelasticModel
@@ -27,10 +36,31 @@ def output_names(c: FloatArray, names: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(out)
 
 
+#: One actuator, or several (a case's ``[[actuator]]`` entries, in order): their inputs are
+#: concatenated, actuator by actuator.
+Actuators = ActuatorProvider | Sequence[ActuatorProvider]
+
+
+def actuator_list(actuator: Actuators) -> list[ActuatorProvider]:
+    """``actuator`` as a list of providers."""
+    return [actuator] if isinstance(actuator, ActuatorProvider) else list(actuator)
+
+
+def actuator_columns(actuator: Actuators, dof: int) -> list[tuple[int, ...]]:
+    """Per actuator, the columns of its inputs in the plant's B_u."""
+    out, start = [], 0
+    for act in actuator_list(actuator):
+        with provider_call(act):
+            count = np.asarray(act.force_directions(dof), dtype=float).reshape(dof, -1).shape[1]
+        out.append(tuple(range(start, start + count)))
+        start += count
+    return out
+
+
 def actuated_plant(
     model: AeroelasticModel,
     speed: float,
-    actuator: ActuatorProvider,
+    actuator: Actuators,
     scales: Scales,
     *,
     outputs: FloatArray | None = None,
@@ -43,7 +73,8 @@ def actuated_plant(
     model : AeroelasticModel
     speed : float
         V̄ of A(V̄).
-    actuator : ActuatorProvider
+    actuator : ActuatorProvider or sequence of them
+        The inputs, limits and surfaces (several actuators: concatenated in order).
     scales : Scales
         For the actuator's nondimensional limits.
     outputs : ndarray, shape (p, n_states), optional
@@ -52,17 +83,30 @@ def actuated_plant(
         Disturbance input (default: none, shape (n_states, 0)).
     """
     n, size = model.dof, model.n_states
-    with provider_call(actuator):
-        directions = np.asarray(actuator.force_directions(n), dtype=float).reshape(n, -1)
-        surfaces = tuple(actuator.surfaces(n))
-        limits = tuple(actuator.limits(scales))
-        inputs = tuple(actuator.input_names(n))
+    columns: list[FloatArray] = []
+    surfaces: tuple[int | None, ...] = ()
+    limits: tuple[ActuatorLimits, ...] = ()
+    inputs: tuple[str, ...] = ()
+    for act in actuator_list(actuator):
+        with provider_call(act):
+            columns.append(np.asarray(act.force_directions(n), dtype=float).reshape(n, -1))
+            surfaces += tuple(act.surfaces(n))
+            limits += tuple(act.limits(scales))
+            inputs += tuple(act.input_names(n))
+    directions = np.hstack(columns) if columns else np.zeros((n, 0))
+    b_u = model.input_matrix(directions)
+    # An input whose magnitude limit is 0 can exert nothing: the loop clips it to 0 at every
+    # sample. Its column is zeroed so that a controller does not design with it either (LQR:
+    # its row of K is then 0 and the others are those of the plant without it, to round-off).
+    for j, limit in enumerate(limits):
+        if limit.hinge_moment == 0.0:
+            b_u[:, j] = 0.0
     names = state_names(n, size)
     c = np.zeros((0, size)) if outputs is None else np.asarray(outputs, dtype=float)
     b_w, w_names = disturbance if disturbance is not None else (np.zeros((size, 0)), ())
     return Plant(
         a=model.system_matrix(speed),
-        b_u=model.input_matrix(directions),
+        b_u=b_u,
         b_w=b_w,
         c=c,
         state_names=names,
@@ -79,7 +123,7 @@ def actuated_plant(
 def design_law(
     model: AeroelasticModel,
     speed: float,
-    actuator: ActuatorProvider,
+    actuator: Actuators,
     controller: ControllerProvider,
     scales: Scales,
 ) -> FeedbackLaw:
@@ -93,7 +137,7 @@ def design_law(
 def design_gain(
     model: AeroelasticModel,
     speed: float,
-    actuator: ActuatorProvider,
+    actuator: Actuators,
     controller: ControllerProvider,
     scales: Scales,
 ) -> FloatArray:
@@ -101,4 +145,12 @@ def design_gain(
     return linear_gain(design_law(model, speed, actuator, controller, scales))
 
 
-__all__ = ["actuated_plant", "design_gain", "design_law", "output_names"]
+__all__ = [
+    "Actuators",
+    "actuated_plant",
+    "actuator_columns",
+    "actuator_list",
+    "design_gain",
+    "design_law",
+    "output_names",
+]

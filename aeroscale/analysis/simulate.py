@@ -19,10 +19,17 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
-from aeroscale.analysis.plant import actuated_plant, design_law
+from aeroscale.analysis.plant import (
+    Actuators,
+    actuated_plant,
+    actuator_columns,
+    actuator_list,
+    design_law,
+)
 from aeroscale.case.simulation import (
     GustDisturbance,
     PitchRateDisturbance,
@@ -32,6 +39,7 @@ from aeroscale.case.simulation import (
 from aeroscale.contracts import DOF_NAMES, ComplexArray, FloatArray, StaticGain, linear_gain
 from aeroscale.engine import provider_call
 from aeroscale.errors import AnalysisError
+from aeroscale.model.actuation import ActuatorResult, actuator_result
 from aeroscale.model.discrete import closed_loop_eigenvalues, default_time_step
 from aeroscale.model.gust import GUST_INPUTS, Signal, gust_input, gust_signal
 from aeroscale.model.metrics import (
@@ -60,12 +68,13 @@ def run_simulation(
     model: AeroelasticModel,
     speed: float,
     settings: SimulationSettings,
-    actuator: ActuatorProvider,
+    actuator: Actuators,
     controller: ControllerProvider,
     observer: ObserverProvider | None,
     scales: Scales,
     *,
     speed_ratio: float | None = None,
+    names: Sequence[str] = (),
 ) -> SimulationResult:
     """Simulate one ``[[simulation]]`` entry at one speed.
 
@@ -77,7 +86,8 @@ def run_simulation(
         V̄ of the simulated plant.
     settings : SimulationSettings
     actuator, controller : providers
-        Inputs, limits and power model; the feedback law (designed at
+        Inputs, limits and power model (one actuator, or several: a case's ``[[actuator]]``
+        entries, their inputs concatenated); the feedback law (designed at
         ``controller.design_speed`` or at ``speed``).
     observer : ObserverProvider or None
         Used when ``settings.observer`` is true, or is unset and an observer is given.
@@ -85,6 +95,8 @@ def run_simulation(
         Dimensional scales for the disturbance and the SI results.
     speed_ratio : float, optional
         V̄/V̄_F, reported.
+    names : sequence of str, optional
+        The actuators' entry names, for their results (default: their kinds).
 
     Returns
     -------
@@ -193,7 +205,67 @@ def run_simulation(
         forced_until=forced_until,
         overflow_at=overflow_at,
     )
-    return _with_metrics(result, model, plant.a, plant.b_u, actuator, b_g, signal)
+    result = _with_metrics(result, model, plant.a, plant.b_u, actuator, b_g, signal)
+    return dataclasses.replace(result, actuators=_actuators(result, model, actuator, names))
+
+
+def _primary(result: SimulationResult, actuator: Actuators, dof: int) -> ActuatorProvider:
+    """The actuator whose input the simulation's own keys describe (its primary input)."""
+    actuators = actuator_list(actuator)
+    for act, columns in zip(actuators, actuator_columns(actuators, dof), strict=True):
+        if result.primary_input in columns:
+            return act
+    return actuators[0]
+
+
+def _actuators(
+    result: SimulationResult, model: AeroelasticModel, actuator: Actuators, names: Sequence[str]
+) -> tuple[ActuatorResult, ...]:
+    """Each actuator's peaks, saturation, power and energy (:mod:`aeroscale.model.actuation`),
+    its power on the motion of its own coordinate: its surface's, or along its force direction.
+    An actuator of several inputs is reported by its first."""
+    response, scales, dof = result.response, result.scales, model.dof
+    actuators = actuator_list(actuator)
+    states = response.states
+    window = (result.t1, result.t2 if result.t2 is not None else float(response.time[-1]))
+    out = []
+    for number, (act, columns) in enumerate(
+        zip(actuators, actuator_columns(actuators, dof), strict=True)
+    ):
+        j = columns[0]
+        surface = result.surfaces[j] if result.surfaces else None
+        direction = _directions(act, dof)[:, 0]
+        if surface is not None:
+            displacement, rate = states[:, surface], states[:, dof + surface]
+        else:
+            displacement, rate = states[:, :dof] @ direction, states[:, dof : 2 * dof] @ direction
+        moment = response.actuator_moment[:, j]
+
+        def power(u: FloatArray, q: FloatArray, dq: FloatArray, act: ActuatorProvider = act):
+            with provider_call(act):
+                return np.asarray(act.power(u, q, dq, model.section, scales), dtype=float)
+
+        with provider_call(act):
+            extra = dict(act.input_metrics(moment, scales))
+        out.append(
+            actuator_result(
+                name=names[number] if number < len(names) else act.kind,
+                kind=act.kind,
+                inputs=tuple(result.input_names[k] for k in columns),
+                time=response.time,
+                moment=moment,
+                saturation=response.saturation[:, list(columns)].max(axis=1),
+                displacement=displacement,
+                rate=rate,
+                moves_surface=surface is not None,
+                power=power,
+                window=window,
+                extra=extra,
+                columns=columns,
+                limit=result.limits[j].hinge_moment if result.limits else math.inf,
+            )
+        )
+    return tuple(out)
 
 
 def _with_metrics(
@@ -201,11 +273,13 @@ def _with_metrics(
     model: AeroelasticModel,
     a: FloatArray,
     b: FloatArray,
-    actuator: ActuatorProvider,
+    actuators: Actuators,
     b_g: FloatArray | None,
     signal: Signal | None,
 ) -> SimulationResult:
-    """The result with its powers, averaging window and aerodynamic hinge moment."""
+    """The result with its powers, averaging window and aerodynamic hinge moment (of its
+    primary input's actuator)."""
+    actuator = _primary(result, actuators, model.dof)
     response, scales, speed = result.response, result.scales, result.speed
     beta, beta_rate = result.flap, result.flap_rate
     moment = result.hinge_moment
@@ -221,7 +295,6 @@ def _with_metrics(
         step_power = np.asarray(
             actuator.power(moment[:-1], beta_mid, rate_mid, model.section, scales)
         )
-        directions = np.asarray(actuator.force_directions(model.dof), dtype=float)
         extra: dict[str, float | bool | None] = dict(
             actuator.metrics(beta, beta_rate, model.section, scales)
         )
@@ -229,6 +302,7 @@ def _with_metrics(
     mu = model.section.mass_ratio
     t1, t2 = response_window(response.time, response.states[:, 1])
     t_end = t2 if t2 is not None else float(response.time[-1])
+    directions = np.hstack([_directions(act, model.dof) for act in actuator_list(actuators)])
     if model.dof == len(DOF_NAMES):
         aero_moment = aerodynamic_hinge_moment(
             model,
@@ -259,4 +333,11 @@ def _with_metrics(
     )
 
 
+def _directions(actuator: ActuatorProvider, dof: int) -> FloatArray:
+    """The actuator's force directions, shape (dof, its inputs)."""
+    with provider_call(actuator):
+        return np.asarray(actuator.force_directions(dof), dtype=float).reshape(dof, -1)
+
+
 __all__ = ["run_simulation"]
+

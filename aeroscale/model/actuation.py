@@ -77,8 +77,11 @@ class ActuatorResult:
     limit: float = math.inf
     power: FloatArray = field(default_factory=lambda: np.zeros(0))
 
-    def to_json(self, moment_per_span: float, pitch_frequency: float) -> dict[str, Any]:
-        """SI per unit span: N·m/m, rad, rad/s, W/m, J/m (nondimensional values alongside)."""
+    def to_json(
+        self, moment_per_span: float, pitch_frequency: float, *, window_valid: bool = True
+    ) -> dict[str, Any]:
+        """SI per unit span: N·m/m, rad, rad/s, W/m, J/m (nondimensional values alongside);
+        ``window_valid=False`` (a diverged or forced response) reports no average power."""
         power_per_span = moment_per_span * pitch_frequency
         doc: dict[str, Any] = {
             "name": self.name,
@@ -91,10 +94,9 @@ class ActuatorResult:
             doc["peak_deflection"] = self.peak_deflection
             doc["peak_rate"] = self.peak_rate * pitch_frequency
         doc["saturation_fraction"] = self.saturation_fraction
-        doc["average_power"] = (
-            None if self.average_power is None else self.average_power * power_per_span
-        )
-        doc["average_power_nondim"] = self.average_power
+        average = self.average_power if window_valid else None
+        doc["average_power"] = None if average is None else average * power_per_span
+        doc["average_power_nondim"] = average
         doc["energy"] = self.energy * moment_per_span
         doc.update(self.extra)
         return doc

@@ -118,7 +118,7 @@ class TwistActuator(ActuatorProvider):
         torque = np.abs(np.asarray(moment)) * scales.moment_per_span * o.station * o.semispan
         return np.asarray(torque / o.torque_per_strain(scales.semichord))
 
-    def moment_metrics(self, moment: FloatArray, scales: Scales) -> dict[str, float]:
+    def input_metrics(self, moment: FloatArray, scales: Scales) -> dict[str, float | bool]:
         """Peak strain and voltage of a moment history (the limits hold by construction)."""
         peak = float(np.max(np.abs(moment))) if np.size(moment) else 0.0
         strain = float(self.strain(np.array([peak]), scales)[0])

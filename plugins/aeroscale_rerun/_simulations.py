@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 from aeroscale.model.timeloop import SAT_DEFLECTION, SAT_HINGE, SAT_IMPULSE, SAT_RATE, SAT_STOP
 from aeroscale.report.figures import Limits  # the report's figures draw the same limits
 from aeroscale.results import Results, SimulationResult
+from aeroscale_rerun._actuators import log_actuators
 from aeroscale_rerun._common import (
     PALETTE,
     T_BAR,
@@ -330,6 +331,20 @@ def log_run(rec: rr.RecordingStream, run: _Run, limits: Limits, estimator: str) 
                 ),
                 static=True,
             )
+    if len(sim.actuators) > 1:  # several [[actuator]] entries: each one's plots (_actuators.py)
+        run.views += log_actuators(
+            rec,
+            base,
+            index,
+            _index(t_bar[[0, -1]], scales.pitch_frequency),
+            sim.actuators,
+            response.actuator_moment,
+            response.saturation,
+            moment_per_span=moment,
+            power_per_span=scales.power_per_span,
+            title=run.title,
+            tag=tag,
+        )
     rec.log(
         f"{base}/about",
         rr.TextDocument(_about(run, limits), media_type=rr.MediaType.MARKDOWN),

@@ -275,3 +275,137 @@ def test_actuator_metrics_closed_form() -> None:
     )
     doc = no_surface.to_json(1.0, 1.0)
     assert "peak_deflection" not in doc and doc["average_power"] is None and doc["energy"] == 0.0
+
+
+# ---------------------------------------------------------------------- the two-input case
+
+FLAP_AND_PZT = CASES / "presente2001" / "flap_and_pzt.toml"
+
+
+@pytest.fixture(scope="module")
+def open_loop_of_the_section():
+    """The open loop of the full-scale section, computed once: the flap-alone and two-input
+    cases share section, flow and aerodynamics (only actuators and simulations differ)."""
+    from aeroscale.engine import aeroelastic_system, open_loop
+
+    case = load_case(CONTROL)
+    system = aeroelastic_system(case)
+    return system, open_loop(case, system)
+
+
+def _simulate(open_loop_of_the_section, path, modifiers=()):
+    from aeroscale.engine import closed_loop
+
+    system, ol = open_loop_of_the_section
+    case = load_case(path, modifiers=[parse_modifier(m) for m in modifiers])
+    return case, closed_loop(case, system, ol)[2]
+
+
+@pytest.fixture(scope="module")
+def flap_alone(open_loop_of_the_section, tmp_path_factory):
+    """full_scale_control.toml's case I (the flap alone), at the shipped case's speeds."""
+    path = tmp_path_factory.mktemp("alone") / "alone.toml"
+    simulation = FLAP_AND_PZT.read_text().split("[[simulation]]", 1)[1]
+    path.write_text(
+        f'schema = 1\nextends = "{CONTROL}"\n[case]\nname = "alone"\n[[simulation]]{simulation}'
+    )
+    return (*_simulate(open_loop_of_the_section, path), path)
+
+
+@pytest.fixture(scope="module")
+def flap_and_pzt(open_loop_of_the_section):
+    return _simulate(open_loop_of_the_section, FLAP_AND_PZT)
+
+
+def test_both_actuators_share_the_work(flap_alone, flap_and_pzt) -> None:
+    _, alone, _ = flap_alone
+    case, two = flap_and_pzt
+    assert [a.name for a in case.actuators] == ["flap", "twist"]
+    assert len(two) == len(alone) == 3
+    for with_twist, without in zip(two, alone, strict=True):
+        assert with_twist.speed == pytest.approx(without.speed, rel=1e-12)
+        doc = with_twist.to_json()
+        assert doc["outcome"] == "decayed"
+        flap, twist = doc["actuators"]
+        assert (flap["name"], twist["name"], twist["kind"]) == ("flap", "twist", "pzt-twist")
+        assert twist["inputs"] == ["pzt-twist.moment"] and "peak_deflection" not in twist
+        alone_peak = without.to_json()["peak_hinge_moment"]
+        # each input's peak below the flap alone's: the twist's moment relieves the flap (by
+        # 4x here: 49-64 against 212-256 N·m/m), and the twist's limit is 22.7 N·m/m
+        assert flap["peak_moment"] < 0.5 * alone_peak
+        assert twist["peak_moment"] < alone_peak
+        # both do work, and the document's own keys are the flap's (the primary input)
+        assert flap["energy"] > 0.0 and twist["energy"] > 0.0
+        assert doc["peak_hinge_moment"] == pytest.approx(flap["peak_moment"], rel=1e-12)
+
+
+def test_limits_hold_at_every_sample_for_each_input(flap_and_pzt) -> None:
+    case, two = flap_and_pzt
+    flap = case.settings["actuator"][0]
+    twist = case.actuators[1].instance
+    assert isinstance(twist, TwistActuator)
+    twist_limit = twist.max_section_moment(case.scales.semichord)
+    per_span = case.scales.moment_per_span
+    for sim in two:
+        u = sim.response.actuator_moment
+        states = sim.response.states
+        # the saturation model keeps each limit a relative 1e-12 inside; round-off only
+        assert np.max(np.abs(u[:, 0])) * per_span <= flap["max_hinge_moment"] * (1 + 1e-9)
+        assert np.max(np.abs(u[:, 1])) * per_span <= twist_limit * (1 + 1e-9)
+        assert np.max(np.abs(states[:, 2])) <= flap["max_deflection"] * (1 + 1e-9)
+        rate = np.max(np.abs(states[:, 5])) * case.scales.pitch_frequency
+        assert rate <= flap["max_rate"] * (1 + 1e-9)
+        # the twist does reach its limit: the test is not vacuous
+        assert np.max(np.abs(u[:, 1])) * per_span == pytest.approx(twist_limit, rel=1e-9)
+        assert sim.to_json()["actuators"][1]["saturation_fraction"] > 0.0
+
+
+@pytest.mark.slow  # two saturating runs, ~15 s alone: CI's slow pass runs it
+def test_a_twist_limit_of_zero_reproduces_the_flap_alone(open_loop_of_the_section, flap_alone):
+    """With max_moment = 0 the twist's input is 0 at every sample and its B column is zero, so
+    the LQR's flap row is the flap alone's: the response agrees to round-off. Measured
+    1.9e-12 relative over 5 000 steps (the two-input loop takes the general saturation path,
+    the flap alone the single-surface one); 1e-9 leaves room for another BLAS. Case II at
+    1.05 V̄_F, where the flap saturates (196 of 200 t̄): the clipped paths are compared too."""
+    *_, alone_path = flap_alone
+    case_ii = [
+        'simulation.0.disturbance={ kind = "pitch-step", value = "0.9 deg" }',
+        "simulation.0.speed_ratios=[1.05]",
+    ]
+    _, off = _simulate(
+        open_loop_of_the_section, FLAP_AND_PZT, [*case_ii, "actuator.twist.max_moment=0"]
+    )
+    _, alone = _simulate(open_loop_of_the_section, alone_path, case_ii)
+    assert alone[0].to_json()["time_saturated"] > 100.0  # the limits do act
+    for sim, ref in zip(off, alone, strict=True):
+        assert np.all(sim.response.actuator_moment[:, 1] == 0.0)
+        scale = np.max(np.abs(ref.response.states), axis=0)
+        np.testing.assert_allclose(
+            sim.response.states, ref.response.states, rtol=0, atol=1e-9 * float(np.max(scale))
+        )
+        moment = ref.response.actuator_moment[:, 0]
+        np.testing.assert_allclose(
+            sim.response.actuator_moment[:, 0], moment, rtol=0, atol=1e-9 * np.max(np.abs(moment))
+        )
+
+
+def test_one_actuator_entry_repeats_the_simulations_keys(flap_alone) -> None:
+    """A one-actuator case's single entry is the simulation's own peaks and power: the same
+    arithmetic on the same arrays (sums in another order: 1e-12)."""
+    _, alone, _ = flap_alone
+    for sim in alone:
+        doc = sim.to_json()
+        (entry,) = doc["actuators"]
+        assert (entry["name"], entry["kind"], entry["inputs"]) == (
+            "flap",
+            "flap",
+            ["flap.hinge_moment"],
+        )
+        assert entry["peak_moment"] == pytest.approx(doc["peak_hinge_moment"], rel=1e-12)
+        assert entry["peak_deflection"] == pytest.approx(doc["peak_flap"], rel=1e-12)
+        assert entry["peak_rate"] == pytest.approx(doc["peak_flap_rate"], rel=1e-12)
+        assert entry["average_power"] == pytest.approx(doc["average_power"], rel=1e-12)
+        steps = len(sim.time) - 1
+        assert entry["saturation_fraction"] == pytest.approx(
+            doc["time_saturated"] / (steps * doc["time_step"]), rel=1e-12, abs=1e-15
+        )

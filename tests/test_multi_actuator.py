@@ -409,3 +409,32 @@ def test_one_actuator_entry_repeats_the_simulations_keys(flap_alone) -> None:
         assert entry["saturation_fraction"] == pytest.approx(
             doc["time_saturated"] / (steps * doc["time_step"]), rel=1e-12, abs=1e-15
         )
+
+
+def test_the_recording_shows_each_actuator(open_loop_of_the_section, flap_and_pzt, tmp_path):
+    """Each actuator's moment (N·m/m, with its limit), power and saturation are recorded."""
+    pytest.importorskip("rerun.chunk")
+    from aeroscale_rerun.recorder import RerunRecorder
+
+    from aeroscale.results import Results
+    from tests.test_rerun import Recording
+
+    case, two = flap_and_pzt
+    _, ol = open_loop_of_the_section
+    base = Results(  # one run is enough
+        case_name=case.name,
+        settings=case.settings,
+        scales=case.scales,
+        open_loop=ol,
+        simulations=list(two[:1]),
+    )
+    RerunRecorder().record(base, tmp_path / "two.rrd")
+    recording = Recording(tmp_path / "two.rrd")
+    run = "simulations/case-I/1.0/actuators"
+    for name in ("flap", "twist"):
+        for part in ("moment", "power", "saturation"):
+            assert recording.rows(f"{run}/{name}/{part}") == len(two[0].time)
+    moment = np.array(recording.column(f"{run}/twist/moment", "Scalars:scalars"), dtype=float)
+    limit = case.actuators[1].instance.max_section_moment(case.scales.semichord)
+    assert np.max(np.abs(moment)) == pytest.approx(limit, rel=1e-9)  # N·m/m, at its limit
+    assert f"{run}/twist/moment/limits" in recording.entities

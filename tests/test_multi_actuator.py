@@ -219,6 +219,32 @@ def test_bad_entries_name_their_line(tmp_path, entry, expected) -> None:
     assert any(p.startswith(expected) for p in problems), problems
 
 
+def test_scaling_scales_each_entry_with_its_own_settings(tmp_path) -> None:
+    """A scaled model scales every [[actuator]] entry by its own kind's units: the twist's
+    plate lengths by n_b (its voltage too, as pzt's), so M_α,max ∝ n_b² like the flap's
+    hinge moment per span (velocity and density kept)."""
+    from aeroscale.scaling.derive import scaled_document
+    from aeroscale.scaling.rules import Factors
+
+    case = _case(tmp_path, '[[actuator]]\nname = "twist"\nkind = "pzt-twist"\n')
+    scaled = scaled_document(case, Factors(length=0.5, velocity=1.0, density=1.0))
+    flap, twist = scaled.document["actuator"]
+    full_flap, full_twist = case.settings["actuator"]
+    assert twist["semispan"] == pytest.approx(0.5 * full_twist["semispan"], rel=1e-12)
+    assert twist["actuator_arm"] == pytest.approx(0.5 * full_twist["actuator_arm"], rel=1e-12)
+    assert flap["max_hinge_moment"] == pytest.approx(0.25 * full_flap["max_hinge_moment"])
+    full = TwistActuator(
+        TwistSettings(**{k: v for k, v in full_twist.items() if k not in ("name", "kind")})
+    )
+    model = TwistActuator(
+        TwistSettings(**{k: v for k, v in twist.items() if k not in ("name", "kind")})
+    )
+    b = case.scales.semichord
+    assert model.max_section_moment(0.5 * b) == pytest.approx(
+        0.25 * full.max_section_moment(b), rel=1e-12
+    )
+
+
 def test_json_schema_takes_a_table_or_an_array(registry) -> None:
     validator = jsonschema.Draft202012Validator(case_json_schema(registry))
     derived = 'schema = 1\nextends = "b.toml"\n'

@@ -166,8 +166,12 @@ class SettingValue:
     table: str
 
 
+#: A table's settings model, or one per entry of an array of tables (``[[actuator]]``).
+TableModel = type[BaseModel] | tuple[type[BaseModel], ...]
+
+
 def document_settings(
-    document: dict[str, Any], models: dict[str, type[BaseModel]]
+    document: dict[str, Any], models: dict[str, TableModel]
 ) -> Iterator[SettingValue]:
     """Every scalar setting of a resolved settings document, with its declared unit.
 
@@ -188,10 +192,11 @@ def document_settings(
             continue
         if isinstance(data, list):
             for index, entry in enumerate(data):
+                entry_model = model[index] if isinstance(model, tuple) else model
                 if isinstance(entry, dict):
                     label = str(entry.get("name", index))
-                    yield from _walk(entry, model, (table, index), f"{table}.{label}", table)
-        elif isinstance(data, dict):
+                    yield from _walk(entry, entry_model, (table, index), f"{table}.{label}", table)
+        elif isinstance(data, dict) and not isinstance(model, tuple):
             yield from _walk(data, model, (table,), table, table)
 
 
@@ -240,14 +245,16 @@ def _nested_model(annotation: Any, value: dict[str, Any]) -> type[BaseModel] | N
     return None
 
 
-def table_models(case: Case) -> dict[str, type[BaseModel]]:
+def table_models(case: Case) -> dict[str, TableModel]:
     """Table name → settings model of every table of a resolved case."""
     from aeroscale.case.schema import CORE_TABLES
     from aeroscale.case.simulation import SimulationSettings
 
-    models: dict[str, type[BaseModel]] = {name: m for name, (m, _) in CORE_TABLES.items()}
+    models: dict[str, TableModel] = {name: m for name, (m, _) in CORE_TABLES.items()}
     for name, resolved in case.providers.items():
         models[name] = type(resolved.instance.settings)
+    if isinstance(case.settings.get("actuator"), list):  # [[actuator]]: each entry's model
+        models["actuator"] = tuple(type(a.instance.settings) for a in case.actuators)
     models["simulation"] = SimulationSettings
     return models
 

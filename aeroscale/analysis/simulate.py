@@ -381,4 +381,3 @@ def _directions(actuator: ActuatorProvider, dof: int) -> FloatArray:
 
 
 __all__ = ["run_simulation"]
-

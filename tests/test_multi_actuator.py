@@ -464,3 +464,34 @@ def test_the_recording_shows_each_actuator(open_loop_of_the_section, flap_and_pz
     limit = case.actuators[1].instance.max_section_moment(case.scales.semichord)
     assert np.max(np.abs(moment)) == pytest.approx(limit, rel=1e-9)  # N·m/m, at its limit
     assert f"{run}/twist/moment/limits" in recording.entities
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (
+            "[[actuator]]\nmax_moment = 1.0\n",
+            [
+                "derived.toml:3: [actuator] kind: missing required key (add kind = one of: flap, "
+                "pzt, pzt-twist"
+            ],
+        ),
+        (
+            "actuator = [1, 2]\n",
+            [
+                "derived.toml:3: [actuator] 0: expected a table, got 1 (write [[actuator]])",
+                "derived.toml:3: [actuator] 1: expected a table, got 2 (write [[actuator]])",
+            ],
+        ),
+    ],
+)
+def test_entries_over_a_base_without_actuators(tmp_path, text, expected) -> None:
+    base = CASES / "presente2001" / "full_scale.toml"
+    path = tmp_path / "derived.toml"
+    path.write_text(f'schema = 1\nextends = "{base}"\n{text}[case]\nname = "d"\n')
+    with pytest.raises(CaseError) as info:
+        load_case(path)
+    problems = [p.format().replace(f"{tmp_path}/", "") for p in info.value.problems]
+    assert len(problems) == len(expected)
+    for problem, start in zip(problems, expected, strict=True):
+        assert problem.startswith(start), problem

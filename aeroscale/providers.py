@@ -80,6 +80,9 @@ class CaseContext:
     section: TypicalSection
     mach: float | str
     providers: dict[str, Provider] = field(default_factory=dict)
+    #: Every actuator (a case's ``[[actuator]]`` entries, in order; ``providers["actuator"]``
+    #: is the first): control input j belongs to them in this order.
+    actuators: tuple[Provider, ...] = ()
 
 
 class AerodynamicsProvider(Provider):
@@ -209,6 +212,22 @@ def state_count(context: CaseContext) -> int | None:
         return None
     lags = approximation.lag_states(context.section.dof)
     return None if lags is None else 2 * context.section.dof + lags
+
+
+def input_count(context: CaseContext) -> int | None:
+    """Number of control inputs of a case (every actuator's), if its actuators can say."""
+    actuators = context.actuators or tuple(
+        p for p in (context.providers.get("actuator"),) if p is not None
+    )
+    dof = context.section.dof
+    try:
+        return sum(
+            np.asarray(a.force_directions(dof)).reshape(dof, -1).shape[1]
+            for a in actuators
+            if isinstance(a, ActuatorProvider)
+        )
+    except Exception:
+        return None
 
 
 class ActuatorProvider(Provider):

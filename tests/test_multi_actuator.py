@@ -495,3 +495,17 @@ def test_entries_over_a_base_without_actuators(tmp_path, text, expected) -> None
     assert len(problems) == len(expected)
     for problem, start in zip(problems, expected, strict=True):
         assert problem.startswith(start), problem
+
+
+def test_control_weights_per_input(tmp_path) -> None:
+    """R̄ may be one weight per input, in the order of the [[actuator]] entries; the count is
+    checked at the case edge (an empty list included)."""
+    case = _case(tmp_path, TWIST + "\n[controller]\ncontrol_weight = [1.0, 4.0]\n")
+    assert case.settings["controller"]["control_weight"] == [1.0, 4.0]
+    for weights, count in (("[1.0]", 1), ("[]", 0), ("[1.0, 2.0, 3.0]", 3)):
+        problems = _problems(tmp_path, TWIST + f"\n[controller]\ncontrol_weight = {weights}\n")
+        assert problems == [
+            f"derived.toml:11: [controller] control_weight: control_weight has {count} values "
+            "but the case has 2 control input(s) (give one number, or 2 values: one per "
+            "input, in the order of the [[actuator]] entries)"
+        ], problems

@@ -218,6 +218,7 @@ def _resolve(
             section=section,
             mach=flow.mach,
             providers={k: v.instance for k, v in providers.items()},
+            actuators=tuple(a.instance for a in named.get("actuator", ())),
         )
         for name, resolved, where in _checked(providers, named, document):
             for problem in resolved.instance.check(context):

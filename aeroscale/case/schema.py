@@ -119,7 +119,10 @@ class SectionSettings(Settings):
         if self.mass_ratio is not None:
             return self.mass_ratio
         assert self.mass_per_span is not None
-        return self.mass_per_span / (math.pi * density * self.semichord**2)
+        # b·b, not b**2: at the float range's ends ** raises, * gives inf or 0 (then μ is 0 or
+        # inf, which the plausibility rules refuse with a message naming the semichord)
+        area = math.pi * density * self.semichord * self.semichord
+        return self.mass_per_span / area if area > 0.0 else math.inf
 
 
 class FlowSettings(Settings):

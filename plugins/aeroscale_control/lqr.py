@@ -22,6 +22,7 @@ from aeroscale.providers import (
     ControllerProvider,
     FloatArray,
     Provider,
+    input_count,
     state_count,
 )
 from aeroscale.settings import Settings, setting
@@ -70,8 +71,24 @@ class LqrController(ControllerProvider):
 
     def check(self, context: CaseContext) -> list[Problem]:
         n_states = state_count(context)
-        problem = None if n_states is None else self._state_weight_problem(n_states)
-        return [problem] if problem else []
+        n_inputs = input_count(context)
+        problems = [
+            None if n_states is None else self._state_weight_problem(n_states),
+            None if not n_inputs else self._control_weight_problem(n_inputs),
+        ]
+        return [p for p in problems if p is not None]
+
+    def _control_weight_problem(self, n_inputs: int) -> Problem | None:
+        w = self.settings.control_weight
+        if isinstance(w, list) and len(w) != n_inputs:
+            return Problem(
+                f"control_weight has {len(w)} values but the case has {n_inputs} control input(s)",
+                section="controller",
+                key="control_weight",
+                hint=f"give one number, or {n_inputs} values: one per input, in the order of "
+                "the [[actuator]] entries",
+            )
+        return None
 
     def _state_weight_problem(self, n_states: int) -> Problem | None:
         w = self.settings.state_weight

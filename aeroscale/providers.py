@@ -151,6 +151,9 @@ class CaseContext:
     section: TypicalSection
     mach: float | str
     providers: dict[str, Provider] = field(default_factory=dict)
+    #: Every actuator (a case's ``[[actuator]]`` entries, in order; ``providers["actuator"]``
+    #: is the first): control input j belongs to them in this order.
+    actuators: tuple[Provider, ...] = ()
 
 
 class AerodynamicsProvider(Provider):
@@ -235,6 +238,22 @@ def state_count(context: CaseContext) -> int | None:
     return None if lags is None else 2 * context.section.dof + lags
 
 
+def input_count(context: CaseContext) -> int | None:
+    """Number of control inputs of a case (every actuator's), if its actuators can say."""
+    actuators = context.actuators or tuple(
+        p for p in (context.providers.get("actuator"),) if p is not None
+    )
+    dof = context.section.dof
+    try:
+        return sum(
+            np.asarray(a.force_directions(dof)).reshape(dof, -1).shape[1]
+            for a in actuators
+            if isinstance(a, ActuatorProvider)
+        )
+    except Exception:
+        return None
+
+
 class ActuatorProvider(Provider):
     """How the control inputs enter the equations, their limits, and what they cost.
 
@@ -294,9 +313,10 @@ class ActuatorProvider(Provider):
         hinge_moment : ndarray, shape (nt,)
             The actuator's (primary) input, e.g. the hinge moment H̄.
         deflection : ndarray, shape (nt,)
-            β, rad, of the surface it moves (zeros when it moves none).
+            β, rad, of the surface it moves; for an input that moves no surface, the
+            displacement along its force direction d, dᵀq (α for a pitching moment).
         rate : ndarray, shape (nt,)
-            β' = dβ/dt̄.
+            β' = dβ/dt̄ (or dᵀq').
         section : TypicalSection
         scales : Scales
         """
@@ -305,6 +325,11 @@ class ActuatorProvider(Provider):
         self, deflection: FloatArray, rate: FloatArray, section: TypicalSection, scales: Scales
     ) -> dict[str, float | bool]:
         """Extra actuator-specific results of a response (default: none)."""
+        return {}
+
+    def input_metrics(self, moment: FloatArray, scales: Scales) -> dict[str, float | bool]:
+        """Extra results of the input's history u(t̄), shape (nt,), reported in the actuator's
+        entry of a simulation's ``actuators`` list (default: none)."""
         return {}
 
 

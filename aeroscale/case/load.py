@@ -6,18 +6,29 @@ one :class:`~aeroscale.errors.CaseError`.
 
 from __future__ import annotations
 
+import dataclasses
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, cast
 
 from aeroscale.case import plausibility
-from aeroscale.case.compose import Composition, Modifier, Transform, compose, compose_text
+from aeroscale.case.compose import (
+    Composition,
+    Modifier,
+    Transform,
+    compose,
+    compose_text,
+    locate,
+)
 from aeroscale.case.model import Case, ResolvedProvider
 from aeroscale.case.problems import ProblemCollector, show
 from aeroscale.case.schema import (
     ARRAY_TABLES,
     ATMOSPHERES,
     CORE_TABLES,
+    ENTRY_NAME,
+    NAMED_ARRAYS,
     ON_REQUEST_TABLES,
     PROVIDER_TABLES,
     SCHEMA_VERSION,
@@ -28,9 +39,10 @@ from aeroscale.case.schema import (
     StabilitySettings,
     schema_problem,
 )
+from aeroscale.contracts import DOF_NAMES
 from aeroscale.errors import CaseError, PluginError, did_you_mean
 from aeroscale.model.section import FlapProperties, Scales, TypicalSection
-from aeroscale.providers import CaseContext, Provider, provider_call
+from aeroscale.providers import ActuatorProvider, CaseContext, Provider, provider_call
 from aeroscale.registry import Registry
 from aeroscale.scaling.transform import scaling_transform, unapplied_scaling
 from aeroscale.sections import SECTIONS
@@ -159,10 +171,18 @@ def _resolve(
         core[name] = c.validate(model, document[name], (name,))
 
     providers: dict[str, ResolvedProvider] = {}
+    named: dict[str, list[ResolvedProvider]] = {}
     for name, (required, default_kind) in PROVIDER_TABLES.items():
+        if name in NAMED_ARRAYS and isinstance(document.get(name), list):
+            named[name] = _resolve_named(name, document, c, registry)
+            if named[name]:
+                providers[name] = named[name][0]  # the first entry answers case.provider()
+            continue
         resolved = _resolve_provider(name, required, default_kind, document, c, registry)
         if resolved is not None:
             providers[name] = resolved
+            if name in NAMED_ARRAYS:
+                named[name] = [resolved]
 
     simulations = _resolve_simulations(document, c, registry)
 
@@ -197,17 +217,25 @@ def _resolve(
                 speed_of_sound=sound,
                 mass_ratio=mass_ratio,
             )
+    if section is not None:
+        for name, entries in named.items():
+            _one_per_surface(name, entries, section.dof, c)
     if section is not None and flow is not None and not c.problems:
         context = CaseContext(
             section=section,
             mach=flow.mach,
             providers={k: v.instance for k, v in providers.items()},
+            actuators=tuple(a.instance for a in named.get("actuator", ())),
         )
-        for name, resolved in providers.items():
+        for name, resolved, where in _checked(providers, named, document):
             with provider_call(resolved.instance):
                 checked = resolved.instance.check(context)
             for problem in checked:
-                tbl = tuple(problem.section.split(".")) if problem.section else (name,)
+                tbl: tuple[str | int, ...] = (
+                    tuple(problem.section.split(".")) if problem.section else (name,)
+                )
+                if tbl == (name,):
+                    tbl = where  # an [[actuator]] entry's own table
                 c.add(problem.message, tbl, (problem.key,) if problem.key else (), problem.hint)
     for needs in providers:
         for needed in SECTIONS[needs].requires:
@@ -219,8 +247,8 @@ def _resolve(
                     _add_table(registry, needed),
                 )
     if section_settings is not None:
-        for name, resolved in providers.items():
-            _needed_tables(name, resolved, document, c)
+        for name, resolved, where in _checked(providers, named, document):
+            _needed_tables(name, resolved, document, c, where)
 
     stability = cast(StabilitySettings, core["stability"])
     notes = plausibility.review(
@@ -240,7 +268,8 @@ def _resolve(
         stability=stability,
         providers=providers,
         simulations=tuple(simulations),
-        settings=_resolved_settings(core, providers, simulations, flow),
+        settings=_resolved_settings(core, providers, simulations, flow, named, document),
+        actuators=tuple(named.get("actuator", ())),
         notes=notes,
         origins=composition.origins,
         chain=composition.chain,
@@ -288,10 +317,15 @@ def _add_table(registry: Registry, section: str, parenthesised: bool = False) ->
 
 
 def _needed_tables(
-    name: str, resolved: ResolvedProvider, document: dict[str, Any], c: ProblemCollector
+    name: str,
+    resolved: ResolvedProvider,
+    document: dict[str, Any],
+    c: ProblemCollector,
+    where: tuple[str | int, ...],
 ) -> None:
-    """A problem at ``[name] kind`` for each table its provider needs that the case lacks
-    (unless the provider's own check has already reported at that key)."""
+    """A problem at ``[name] kind`` (``where``: the table, or an array's entry) for each table
+    its provider needs that the case lacks (unless the provider's own check has already
+    reported at that key)."""
     for table in type(resolved.instance).needs_tables:
         node: Any = document
         for part in table.split("."):
@@ -300,7 +334,7 @@ def _needed_tables(
         if node is None and not already:
             c.add(
                 f"{_a(resolved.kind)} '{resolved.kind}' [{name}] needs a [{table}] table",
-                (name,),
+                where,
                 ("kind",),
                 f"add a [{table}] table or remove [{name}]",
             )
@@ -326,6 +360,94 @@ def _typical_section(s: SectionSettings, mass_ratio: float) -> TypicalSection:
     )
 
 
+def _checked(
+    providers: dict[str, ResolvedProvider],
+    named: dict[str, list[ResolvedProvider]],
+    document: dict[str, Any],
+) -> list[tuple[str, ResolvedProvider, tuple[str | int, ...]]]:
+    """Every resolved provider with its section and its table's path (an array's entry)."""
+    out: list[tuple[str, ResolvedProvider, tuple[str | int, ...]]] = []
+    for name, resolved in providers.items():
+        if isinstance(document.get(name), list):
+            out += [(name, entry, (name, i)) for i, entry in enumerate(named[name])]
+        else:
+            out.append((name, resolved, (name,)))
+    return out
+
+
+def _resolve_named(
+    name: str, document: dict[str, Any], c: ProblemCollector, registry: Registry
+) -> list[ResolvedProvider]:
+    """The entries of an array of provider tables (``[[actuator]]``), each a provider of its
+    own with a unique ``name`` (default its kind), at most one per surface it moves."""
+    out: list[ResolvedProvider] = []
+    seen: dict[str, int] = {}
+    for index, entry in enumerate(document[name]):
+        table = (name, index)
+        if not isinstance(entry, dict):
+            c.add(f"expected a table, got {show(entry)}", (name,), (index,), f"write [[{name}]]")
+            continue
+        data = dict(entry)
+        label = data.pop("name", None)
+        if label is not None and (
+            not isinstance(label, str) or not re.fullmatch(ENTRY_NAME, label)
+        ):
+            c.add(
+                f"expected a name of letters, digits, '_' and '-', got {show(label)}",
+                table,
+                ("name",),
+                f'e.g. name = "twist" (--set {name}.NAME.KEY=... then reaches the entry)',
+            )
+            continue
+        resolved = _resolve_provider(name, True, None, {name: data}, c, registry, table)
+        if resolved is None:
+            continue
+        resolved = dataclasses.replace(resolved, name=label or resolved.kind)
+        where = "name" if label is not None else "kind"
+        if resolved.name in seen:
+            at = locate(c.origins, (name, seen[resolved.name], where), c.fallback).format()
+            c.add(
+                f"duplicate {name} name {show(resolved.name)} (also {at})",
+                table,
+                (where,),
+                f"give each [[{name}]] its own name = ...",
+            )
+            continue
+        seen[resolved.name] = index
+        out.append(resolved)
+    return out
+
+
+def _one_per_surface(
+    name: str, entries: list[ResolvedProvider], dof: int, c: ProblemCollector
+) -> None:
+    """Refuse two entries of ``[[name]]`` that move the same surface (each one's
+    ``surfaces(dof)``): the time loop models one input per surface's stops."""
+    moved: dict[int, tuple[int, str]] = {}
+    for index, entry in enumerate(entries):
+        instance = entry.instance
+        assert isinstance(instance, ActuatorProvider)
+        try:
+            surfaces = [s for s in instance.surfaces(dof) if s is not None]
+        except Exception:
+            continue
+        for surface in surfaces:
+            label = DOF_NAMES[surface] if 0 <= surface < len(DOF_NAMES) else f"q[{surface}]"
+            if surface in moved:
+                first, first_name = moved[surface]
+                at = locate(c.origins, (name, first, "kind"), c.fallback).format()
+                c.add(
+                    f"two [[{name}]] entries move the {label}: {show(first_name)} ({at}) and "
+                    f"{show(entry.name)}",
+                    (name, index),
+                    ("kind",),
+                    f"at most one {name} per surface: remove one, or use a kind that moves no "
+                    "surface (a moment applied directly)",
+                )
+            else:
+                moved[surface] = (index, entry.name)
+
+
 def _resolve_provider(
     name: str,
     required: bool,
@@ -333,31 +455,34 @@ def _resolve_provider(
     document: dict[str, Any],
     c: ProblemCollector,
     registry: Registry,
+    where: tuple[str | int, ...] | None = None,
 ) -> ResolvedProvider | None:
+    """The provider of table ``name`` (at ``where`` in the document: default ``(name,)``)."""
+    where = where or (name,)
     table = document.get(name)
     if table is None:
         if required:
             hint = f"add a [{name}] table with kind = one of: {', '.join(registry.kinds(name))}"
-            c.add("missing table", (name,), (), hint)
+            c.add("missing table", where, (), hint)
             return None
         if default_kind is None:
             return None
         table = {"kind": default_kind}
     if not isinstance(table, dict):
-        c.add(f"expected a table, got {show(table)}", (), (name,))
+        c.add(f"expected a table, got {show(table)}", where[:-1], where[-1:])
         return None
     data = dict(table)
     kind = data.pop("kind", default_kind)
     if kind is None:
         c.add(
             "missing required key",
-            (name,),
+            where,
             ("kind",),
             "add kind = one of: " + ", ".join(registry.kinds(name)),
         )
         return None
     if not isinstance(kind, str):
-        c.add(f"expected a kind name, got {show(kind)}", (name,), ("kind",))
+        c.add(f"expected a kind name, got {show(kind)}", where, ("kind",))
         return None
     refused = registry.refusal(name, kind)
     if refused is not None:  # a plugin failure, not the user's mistake: exit code 3
@@ -366,25 +491,27 @@ def _resolve_provider(
         registration = registry.get(name, kind)
     except KeyError:
         c.add(
-            f"unknown kind {show(kind)}", (name,), ("kind",), registry.unknown_kind_hint(name, kind)
+            f"unknown kind {show(kind)}", where, ("kind",), registry.unknown_kind_hint(name, kind)
         )
         return None
     except PluginError:
         names = " and ".join(f"'{p}'" for p in registry.conflicting_plugins(name, kind))
         c.add(
             f"kind {show(kind)} is provided by more than one plugin: {names}",
-            (name,),
+            where,
             ("kind",),
             "uninstall one of them",
         )
         return None
     provider_cls = registration.provider
-    settings = c.validate(provider_cls.Settings, data, (name,))
+    settings = c.validate(provider_cls.Settings, data, where)
     if settings is None:
         return None
     with provider_call(provider_cls):
         instance: Provider = provider_cls(settings)
-    return ResolvedProvider(name, kind, registration.plugin, registration.version, instance)
+    return ResolvedProvider(
+        name, kind, registration.plugin, registration.version, instance, name=kind
+    )
 
 
 def _resolve_simulations(
@@ -448,6 +575,8 @@ def _resolved_settings(
     providers: dict[str, ResolvedProvider],
     simulations: list[Any],
     flow: FlowSettings,
+    named: dict[str, list[ResolvedProvider]],
+    document: dict[str, Any],
 ) -> dict[str, Any]:
     out: dict[str, Any] = {"schema": SCHEMA_VERSION}
     for name, settings in core.items():
@@ -464,6 +593,18 @@ def _resolved_settings(
             "kind": resolved.kind,
             **resolved.instance.settings.model_dump(mode="json", exclude_none=True),
         }
+    for name, entries in named.items():
+        if isinstance(document.get(name), list):  # written as [[name]]: stays an array
+            out[name] = [
+                {
+                    "name": resolved.name,
+                    "kind": resolved.kind,
+                    **resolved.instance.settings.model_dump(mode="json", exclude_none=True),
+                }
+                for resolved in entries
+            ]
+        elif entries and entries[0].name != entries[0].kind:  # a single table with a name
+            out[name] = {"name": entries[0].name, **out[name]}
     if simulations:
         out["simulation"] = [s.model_dump(mode="json", exclude_none=True) for s in simulations]
     return out

@@ -120,7 +120,10 @@ class SectionSettings(Settings):
         if self.mass_ratio is not None:
             return self.mass_ratio
         assert self.mass_per_span is not None
-        return self.mass_per_span / (math.pi * density * self.semichord**2)
+        # b·b, not b**2: at the float range's ends ** raises, * gives inf or 0 (then μ is 0 or
+        # inf, which the plausibility rules refuse with a message naming the semichord)
+        area = math.pi * density * self.semichord * self.semichord
+        return self.mass_per_span / area if area > 0.0 else math.inf
 
 
 class FlowSettings(Settings):
@@ -263,6 +266,13 @@ PROVIDER_TABLES: dict[str, tuple[bool, str | None]] = {
 }
 
 ARRAY_TABLES = ("simulation",)
+
+#: Provider tables that may also be an array of tables, ``[[actuator]]``, one entry per
+#: provider, each named by its ``name`` key (default: its kind); a single table is a
+#: one-element array. Entries merge over a base's by name (``aeroscale.case.compose``).
+NAMED_ARRAYS = ("actuator",)
+#: A named entry's ``name``: a bare TOML key, so that ``--set actuator.NAME.KEY=...`` reaches it.
+ENTRY_NAME = r"^[A-Za-z0-9_-]+$"
 TOP_LEVEL_KEYS = ("schema", "extends")
 
 #: Keys that stand in for one another, per table: a case gives one group. When a derived file

@@ -161,8 +161,8 @@ class _FailingRecorder(RecorderProvider):
 def _inject_recorder(monkeypatch, error: BaseException) -> None:
     real = aeroscale.cli.run.write_outputs
 
-    def write_outputs(case, results, folder, recorders):
-        return real(case, results, folder, [*recorders, _FailingRecorder(error)])
+    def write_outputs(case, results, folder, recorders, extra=None):
+        return real(case, results, folder, [*recorders, _FailingRecorder(error)], extra)
 
     monkeypatch.setattr(aeroscale.cli.run, "write_outputs", write_outputs)
 

@@ -56,6 +56,11 @@ def test_provider_tables_are_the_table_of_sections(registry):
     whole = schema["$defs"]["case-file"]
     for section in TABLE_SECTIONS:
         kinds = registry.kinds(section.name)
-        alternatives = whole["properties"].get(section.name, {}).get("oneOf", [])
+        node = whole["properties"].get(section.name, {})
+        if "anyOf" in node:  # a table or an array of them ([[actuator]]): the same kinds
+            table, array = node["anyOf"]
+            assert array["type"] == "array" and array["items"] == table, section.name
+            node = table
+        alternatives = node.get("oneOf", [])
         assert len(alternatives) == len(kinds), section.name
         assert (section.name in whole["required"]) == section.required, section.name

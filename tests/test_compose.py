@@ -255,9 +255,9 @@ def test_base_is_a_loop_of_symbolic_links(tmp_path):
 def test_an_endless_file_is_refused_unread(tmp_path, monkeypatch, as_base):
     # /dev/zero never ends: reading it whole would hang. A file larger than the cap (lowered
     # here so the test writes only a few bytes) is refused, as a base or as the named case.
-    import aeroscale.case.compose as compose_module
+    import aeroscale.case.chain as chain_module  # the reader owns the cap
 
-    monkeypatch.setattr(compose_module, "MAX_CASE_BYTES", 64)
+    monkeypatch.setattr(chain_module, "MAX_CASE_BYTES", 64)
     (tmp_path / "big.toml").write_text("schema = 1\n" + "# padding\n" * 20)
     if as_base:
         line = _refused(tmp_path, "a", a='schema = 1\nextends = "big.toml"\n')

@@ -1,0 +1,165 @@
+"""What every figure of a run shares: the :class:`Figure` object, matplotlib set-up, colours,
+the critical-point annotation and the secondary dimensional axes.
+
+matplotlib is imported inside the functions (it costs about half a second).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from aeroscale.report import modes as md
+from aeroscale.results import DOF_NAMES, CriticalPoint, Results
+
+#: Matplotlib's tab10: plunge, pitch, flap, then further modes.
+MODE_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2")
+LAG_COLOUR = "#b0b0b0"
+FLUTTER_COLOUR, DIVERGENCE_COLOUR, LIMIT_COLOUR = "#d62728", "#1f4e99", "#555555"
+#: Colours of the runs at the speed ratios of one simulation.
+RUN_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
+#: Sea-level ISA density, kg/m³ (equivalent airspeed V_EAS = V √(ρ/ρ₀)).
+SEA_LEVEL_DENSITY = 1.225
+KNOT = 1852.0 / 3600.0
+DEG = 180.0 / math.pi
+#: V-g axis: g below this is clipped (heavily damped lag-like roots squash the useful range).
+G_FLOOR = -1.0
+#: … and the top of the V-g axis at most this (beyond flutter g grows without bound).
+G_CEILING = 1.0
+
+
+#: No date in the SVG: the same run gives the same bytes.
+SVG_METADATA = {"Date": None}
+
+
+@dataclass
+class Figure:
+    """A built figure: ``name`` is a file stem, ``figure`` a matplotlib Figure."""
+
+    name: str
+    title: str
+    caption: str
+    figure: Any
+
+    def svg(self) -> str:
+        """The figure as an inline ``<svg>`` element (no XML prolog)."""
+        buffer = io.StringIO()
+        self.figure.savefig(buffer, format="svg", bbox_inches="tight", metadata=SVG_METADATA)
+        text = buffer.getvalue()
+        return text[text.index("<svg") :]
+
+    def save(self, stem: Path) -> list[Path]:
+        """Write ``stem.png`` and ``stem.svg``; returns both paths."""
+        paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
+        self.figure.savefig(paths[0], dpi=110, bbox_inches="tight")
+        self.figure.savefig(paths[1], bbox_inches="tight", metadata=SVG_METADATA)
+        return paths
+
+    def close(self) -> None:
+        import matplotlib.pyplot as plt
+
+        plt.close(self.figure)
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update(
+        {
+            "font.size": 9,
+            "axes.titlesize": 10,
+            "legend.fontsize": 8,
+            "svg.fonttype": "none",
+            "svg.hashsalt": "aeroscale",  # reproducible SVG ids
+            "axes.grid": True,
+            "grid.alpha": 0.3,
+        }
+    )
+    return plt
+
+
+def mode_colour(name: str, structural: Sequence[str]) -> str:
+    """The colour of a mode in every figure (grey for lag and real roots)."""
+    if name in structural:
+        base = name.split(" ")[0]
+        index = DOF_NAMES.index(base) if base in DOF_NAMES else len(DOF_NAMES)
+        if name != base:
+            index = len(DOF_NAMES) + structural.index(name)
+        return MODE_COLOURS[index % len(MODE_COLOURS)]
+    return LAG_COLOUR
+
+
+def open_loop_names(results: Results) -> md.ModeNames:
+    """Names of the open-loop locus columns (all "aerodynamic lag" without a section)."""
+    eig = results.open_loop.locus.eigenvalues
+    if results.section is None:
+        return md.ModeNames((md.LAG,) * eig.shape[1], ())
+    return md.name_columns(eig, results.section)
+
+
+def speed_label(results: Results) -> str:
+    return "V̄ = V/(b ω_α)"
+
+
+def _mach_text(results: Results) -> str:
+    """The aerodynamic Mach number of the figures, or that it plays no part."""
+    ol = results.open_loop
+    if not _mach_dependent(results):
+        return "Mach-independent aerodynamics"
+    return f"aerodynamics at M = {ol.locus_mach:.3f}"
+
+
+def _mach_dependent(results: Results) -> bool:
+    for point in (results.open_loop.flutter, results.open_loop.divergence):
+        if point is not None:
+            return point.mach_dependent
+    return results.open_loop.locus_mach > 0.0
+
+
+def point_text(results: Results, point: CriticalPoint, label: str) -> str:
+    """``flutter: V̄ = 2.455, V = 240.0 m/s = 466.6 kn TAS (466.6 kn EAS), M = 0.705, 9.93 Hz``."""
+    s = results.scales
+    tas = s.speed(point.speed)
+    eas = tas * math.sqrt(s.density / SEA_LEVEL_DENSITY)
+    text = (
+        f"{label}: V̄ = {point.speed:.4f}\nV = {tas:.1f} m/s, {tas / KNOT:.0f} kn TAS, "
+        f"{eas / KNOT:.0f} kn EAS\nM = {s.mach(point.speed):.3f}"
+    )
+    if point.flutter is not None:
+        hz = point.flutter.frequency_ratio * s.pitch_frequency / (2 * math.pi)
+        text += f", f = {hz:.2f} Hz (ω/ω_α = {point.flutter.frequency_ratio:.3f})"
+    return text
+
+
+def _speed_axis(ax: Any, results: Results, where: str = "top") -> None:
+    """A secondary V axis in m/s."""
+    factor = results.scales.speed(1.0)
+    axis = ax.secondary_xaxis(where, functions=(lambda v: v * factor, lambda v: v / factor))
+    axis.set_xlabel("V, m/s (TAS)")
+
+
+def _frequency_axis(ax: Any, results: Results) -> None:
+    hz = results.scales.pitch_frequency / (2 * math.pi)
+    axis = ax.secondary_yaxis("right", functions=(lambda w: w * hz, lambda f: f / hz))
+    axis.set_ylabel("f, Hz")
+
+
+def _critical_points(results: Results) -> list[tuple[CriticalPoint, str, str, str]]:
+    ol = results.open_loop
+    out = []
+    if ol.flutter is not None:
+        out.append((ol.flutter, "flutter", FLUTTER_COLOUR, "*"))
+    if ol.divergence is not None:
+        out.append((ol.divergence, "divergence", DIVERGENCE_COLOUR, "D"))
+    return out
+
+
+def _slug(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "-" for c in name).strip("-") or "run"

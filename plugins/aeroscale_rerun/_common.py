@@ -105,6 +105,14 @@ def duration_index(timeline: str, values: ArrayLike) -> rr.TimeColumn:
     return rr.TimeColumn(timeline, duration=np.asarray(values, dtype=float))
 
 
+def time_index(t_bar: ArrayLike, pitch_frequency: float) -> list[rr.TimeColumn]:
+    """The ``t_bar`` and ``time_s`` (t = t̄/ω_α) columns of the times ``t_bar``."""
+    return [
+        duration_index(T_BAR, t_bar),
+        duration_index(TIME_S, np.asarray(t_bar) / pitch_frequency),
+    ]
+
+
 def send_scalars(
     rec: rr.RecordingStream,
     path: str,

@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 import pytest
-from aeroscale_aero import _possio, dlm
+from aeroscale_aero import _dlm_influence, _possio, dlm
 from aeroscale_aero.dlm import (
     DoubletLatticeAerodynamics,
     DoubletLatticeSettings,
@@ -372,7 +372,7 @@ def test_richardson_table_is_exact_for_a_polynomial_in_h():
 def test_levinson_and_lu_solvers_agree(monkeypatch):
     k = np.array([0.0, 0.4, 1.3])
     levinson = lattice_loads(k, 0.6, -0.2, 0.8, 80, 72)
-    monkeypatch.setattr(dlm, "LEVINSON_MIN_PANELS", 10_000)
+    monkeypatch.setattr(_dlm_influence, "LEVINSON_MIN_PANELS", 10_000)
     lu = lattice_loads(k, 0.6, -0.2, 0.8, 80, 72)
     assert np.abs(levinson - lu).max() <= 1e-12 * np.abs(lu).max()
 
@@ -478,7 +478,7 @@ def test_two_block_lattice_is_the_uniform_one_when_the_widths_are_equal(mach, mo
     # so agreement is to the quadrature's accuracy, not bit for bit: measured ≤ 1e-12.
     k = np.array([0.0, 0.4, 1.3])
     uniform = lattice_loads(k, mach, -0.2, 0.8, 40, 36)
-    monkeypatch.setattr(dlm, "HINGE_TOLERANCE", -1.0)  # never "on the uniform edge"
+    monkeypatch.setattr(_dlm_influence, "HINGE_TOLERANCE", -1.0)  # never "on the uniform edge"
     blocks = lattice_loads(k, mach, -0.2, 0.8, 40, 36)
     assert np.abs(blocks - uniform).max() <= 1e-9 * np.abs(uniform).max()
 

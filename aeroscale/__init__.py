@@ -1,6 +1,6 @@
 """aeroscale: aeroservoelastic analysis and aeroelastic scaling of typical wing sections."""
 
-from aeroscale.hookspecs import hookimpl
+from aeroscale.markers import hookimpl
 
 __version__ = "0.1.0"
 

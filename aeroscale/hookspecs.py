@@ -10,17 +10,10 @@ its arguments, what it returns.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from aeroscale.markers import PROJECT_NAME, hookimpl, hookspec
+from aeroscale.providers import Provider
 
-import pluggy
-
-if TYPE_CHECKING:
-    from aeroscale.providers import Provider
-
-PROJECT_NAME = "aeroscale"
-
-hookspec = pluggy.HookspecMarker(PROJECT_NAME)
-hookimpl = pluggy.HookimplMarker(PROJECT_NAME)
+__all__ = ["PROJECT_NAME", "hookimpl", "hookspec"]
 
 
 @hookspec

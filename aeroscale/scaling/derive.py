@@ -16,8 +16,10 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import Any
 
+from aeroscale.case.model import Case
 from aeroscale.scaling.dimensions import (
     TIME,
     case_quantities,
@@ -27,11 +29,6 @@ from aeroscale.scaling.dimensions import (
     table_models,
 )
 from aeroscale.scaling.rules import Factors, Rule, ScalingError, SimilarityRule
-
-if TYPE_CHECKING:
-    from pathlib import Path
-
-    from aeroscale.case.model import Case
 
 DAMPING_CHOICES = ("kept", "eq26")
 DAMPING_KEY = "section.damping_ratio"

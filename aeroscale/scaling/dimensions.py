@@ -23,14 +23,12 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from pydantic import BaseModel
 
+from aeroscale.case.model import Case
 from aeroscale.settings import field_unit
-
-if TYPE_CHECKING:
-    from aeroscale.case.model import Case
 
 #: Tables that describe how a case was derived, not the physical problem.
 SKIPPED_TABLES = ("scaling", "case")

@@ -32,8 +32,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import TYPE_CHECKING
 
+from aeroscale.case.model import Case
 from aeroscale.scaling.dimensions import (
     Dimension,
     Quantity,
@@ -42,9 +42,6 @@ from aeroscale.scaling.dimensions import (
     document_settings,
     table_models,
 )
-
-if TYPE_CHECKING:
-    from aeroscale.case.model import Case
 
 SEMICHORD = "section.semichord"
 PITCH_FREQUENCY = "section.pitch.frequency"

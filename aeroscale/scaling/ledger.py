@@ -17,8 +17,10 @@ No I/O here.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from aeroscale.case.compose import Modifier
+from aeroscale.case.model import Case
 from aeroscale.scaling.dimensions import case_quantities, document_settings, table_models
 from aeroscale.scaling.groups import (
     DENSITY,
@@ -27,10 +29,6 @@ from aeroscale.scaling.groups import (
     pi_groups,
 )
 from aeroscale.scaling.rules import Factors
-
-if TYPE_CHECKING:
-    from aeroscale.case.compose import Modifier
-    from aeroscale.case.model import Case
 
 #: Relative tolerance of ``kept`` (see the module docstring).
 RTOL = 1e-6

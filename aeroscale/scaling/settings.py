@@ -15,11 +15,13 @@ from __future__ import annotations
 
 from contextlib import AbstractContextManager as ContextManager
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import field_validator
 
+from aeroscale.model.section import Scales
 from aeroscale.providers import ScalingPresetProvider, ScalingProvider, provider_call
+from aeroscale.registry import Registry
 from aeroscale.scaling.rules import (
     Factors,
     Rule,
@@ -28,10 +30,6 @@ from aeroscale.scaling.rules import (
     parse_factor,
 )
 from aeroscale.settings import Settings, setting
-
-if TYPE_CHECKING:
-    from aeroscale.model.section import Scales
-    from aeroscale.registry import Registry
 
 FACTOR_KEYS = ("length", "velocity", "density")
 PRESET_SECTION = "scaling-preset"

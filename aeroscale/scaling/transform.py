@@ -15,18 +15,15 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import Any
 
+from aeroscale.case.compose import Composition, Layer, Transform
+from aeroscale.case.model import Case
+from aeroscale.case.problems import ProblemCollector
 from aeroscale.errors import CaseError, Problem
-
-if TYPE_CHECKING:
-    from pathlib import Path
-
-    from aeroscale.case.compose import Composition, Layer, Transform
-    from aeroscale.case.model import Case
-    from aeroscale.case.problems import ProblemCollector
-    from aeroscale.registry import Registry
-    from aeroscale.scaling.rules import ScalingError
+from aeroscale.registry import Registry
+from aeroscale.scaling.rules import ScalingError
 
 SCALING = "scaling"
 

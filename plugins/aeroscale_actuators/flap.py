@@ -11,18 +11,16 @@ P = H β̇ (Eq. 17), P̄ = H̄ β'.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
 from aeroscale import hookimpl
 from aeroscale.contracts import ActuatorLimits
 from aeroscale.errors import Problem
+from aeroscale.model.section import Scales, TypicalSection
 from aeroscale.providers import ActuatorProvider, CaseContext, FloatArray, Provider
 from aeroscale.settings import Settings, setting
-
-if TYPE_CHECKING:
-    from aeroscale.model.section import Scales, TypicalSection
 
 
 class FlapSettings(Settings):

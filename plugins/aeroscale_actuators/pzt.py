@@ -26,7 +26,7 @@ coupling (the paper's assumption) and must equal M_y; the strain is the free act
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
@@ -39,8 +39,7 @@ from aeroscale_actuators.flap import FlapActuator, FlapSettings
 
 __all__ = ["FOOT", "INCH", "PSI", "PztActuator", "PztSettings"]
 
-if TYPE_CHECKING:
-    from aeroscale.model.section import Scales, TypicalSection
+from aeroscale.model.section import Scales, TypicalSection
 
 
 class PztSettings(PiezoLayerSettings, FlapSettings):

@@ -36,18 +36,16 @@ does for the flap (energy returned by the flow neglected).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
 from aeroscale import hookimpl
 from aeroscale.contracts import ActuatorLimits
+from aeroscale.model.section import Scales, TypicalSection
 from aeroscale.providers import ActuatorProvider, FloatArray, Provider
 from aeroscale.settings import Settings, setting
 from aeroscale_actuators._piezo import PiezoLayerSettings
-
-if TYPE_CHECKING:
-    from aeroscale.model.section import Scales, TypicalSection
 
 #: Index of the pitch angle α in q = {ξ, α[, β]}.
 PITCH = 1

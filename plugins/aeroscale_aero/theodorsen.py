@@ -19,17 +19,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from aeroscale import hookimpl
+from aeroscale.model.section import AeroGeometry
 from aeroscale.providers import AerodynamicsProvider, ComplexArray, FloatArray, Provider
 from aeroscale_aero._tfunctions import TFunctions, t_functions, theodorsen_function
-
-if TYPE_CHECKING:
-    from aeroscale.model.section import AeroGeometry
 
 __all__ = [
     "TheodorsenAerodynamics",

@@ -21,7 +21,7 @@ is added to V₁ so that the steady-state gain exists even exactly at the flutte
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Annotated, ClassVar, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 import scipy.linalg
@@ -34,9 +34,6 @@ from aeroscale.model.discrete import van_loan, zoh
 from aeroscale.model.riccati import potter_care
 from aeroscale.providers import CaseContext, FloatArray, ObserverProvider, Provider, state_count
 from aeroscale.settings import Settings, setting
-
-if TYPE_CHECKING:
-    from filterpy.kalman import KalmanFilter
 
 Measurement = Literal["plunge", "pitch", "flap", "plunge_rate", "pitch_rate", "flap_rate"]
 MEASUREMENTS: tuple[str, ...] = (
@@ -116,7 +113,9 @@ class KalmanEstimator:
         Whether the fixed steady-state gain ``filter.K`` is used.
     """
 
-    def __init__(self, kalman_filter: KalmanFilter, steady: bool):
+    # ``Any``: filterpy ships no type information (mypy sees its classes as ``Any`` anyway), and
+    # it is imported lazily in :meth:`KalmanObserver.estimator`, not at module level.
+    def __init__(self, kalman_filter: Any, steady: bool):
         self.filter = kalman_filter
         self.steady = steady
 
@@ -301,6 +300,9 @@ class KalmanObserver(ObserverProvider):
         self, plant: Plant, time_step: float, initial_state: FloatArray
     ) -> KalmanEstimator:
         """filterpy's filter on the plant sampled every ``time_step`` (F = Φ, B = Γ_u, H = C)."""
+        # Lazy: importing filterpy.kalman costs about 2 s (measured with
+        # ``python -X importtime -c "import filterpy.kalman"`` on the loaded 2-core machine),
+        # paid only by a case that runs this observer, not by every load of the plugins.
         from filterpy.kalman import KalmanFilter
 
         a, c = plant.a, plant.c

@@ -33,7 +33,7 @@ from aeroscale.validation.open_loop_setup import (
     vf,
     with_flap,
 )
-from aeroscale.validation.open_loop_tables import MACHS, dimensional
+from aeroscale.validation.open_loop_tables import MACHS, critical_row
 
 # 4. Sensitivities, readings, one-parameter fits, RFA
 # --------------------------------------------------------------------------------------------
@@ -306,19 +306,8 @@ def plunge_study() -> dict[str, Any]:
         section = plunge_reading(CASE[model].section)
         if mu is not None:
             section = dataclasses.replace(section, mass_ratio=mu)
-        ol = open_loop(replaced_case(model, method, section))
-        assert ol.flutter is not None and ol.flutter.flutter is not None
-        assert ol.divergence is not None
-        f = ol.flutter.flutter
-        row = dimensional(model, f.speed, f.frequency_ratio)
-        row.update(
-            vf=f.speed,
-            mach=ol.flutter.aerodynamic_mach,
-            vd=ol.divergence.speed,
-            md=ol.divergence.aerodynamic_mach,
-            mode=f.mode_shape,
-            mu=section.mass_ratio,
-        )
+        row = critical_row(model, open_loop(replaced_case(model, method, section)))
+        row.update(mu=section.mass_ratio)
         rows[(model, method, mu)] = row
     plateau = []
     for ratio in PLATEAU:

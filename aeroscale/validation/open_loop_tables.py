@@ -45,6 +45,22 @@ def dimensional(model: str, speed: float, ratio: float) -> dict[str, Any]:
     }
 
 
+def critical_row(model: str, ol: Any) -> dict[str, Any]:
+    """The flutter and divergence points of an open loop of ``model``, as a table row."""
+    assert ol.flutter is not None and ol.flutter.flutter is not None
+    assert ol.divergence is not None
+    f = ol.flutter.flutter
+    row = dimensional(model, f.speed, f.frequency_ratio)
+    row.update(
+        vf=f.speed,
+        mach=ol.flutter.aerodynamic_mach,
+        vd=ol.divergence.speed,
+        md=ol.divergence.aerodynamic_mach,
+        mode=f.mode_shape,
+    )
+    return row
+
+
 def table2() -> dict[Any, Any]:
     rows: dict[Any, Any] = {}
     for model in ("full", "gsm", "asm"):
@@ -67,19 +83,9 @@ def table2() -> dict[Any, Any]:
         for method in ("p", "pk"):
             t0 = time.perf_counter()
             ol = open_loop(replaced_case(model, method))
-            assert ol.flutter is not None and ol.flutter.flutter is not None
-            assert ol.divergence is not None
-            f = ol.flutter.flutter
-            row = dimensional(model, f.speed, f.frequency_ratio)
-            row.update(
-                vf=f.speed,
-                mach=ol.flutter.aerodynamic_mach,
-                matched=ol.flutter.matched,
-                vd=ol.divergence.speed,
-                md=ol.divergence.aerodynamic_mach,
-                mode=f.mode_shape,
-                seconds=time.perf_counter() - t0,
-            )
+            row = critical_row(model, ol)
+            assert ol.flutter is not None  # checked by critical_row; narrows the type
+            row.update(matched=ol.flutter.matched, seconds=time.perf_counter() - t0)
             rows[(model, "matched", method)] = row
             mach = paper["mf"]
             point = flutter(case.section, mach, method)

@@ -122,13 +122,17 @@ def matched_flutter(
     flight_mach : callable
         V̄ → flight Mach number V/a.
     tolerance : float
-        Tolerance in V̄.
-    follow, seed : callable, optional
-        With both (the p-k method), each iteration follows the last point found
-        (``follow(mach, previous)``), starting from ``seed(mach)`` (the p method's cheap flutter
-        point); where it cannot follow, the full search is used. If the followed point is not
-        the full search's first crossing at the matched Mach number, the iteration is redone
-        with the full search at every step.
+        How far (in V̄) the followed point may be from the full search's at the matched Mach
+        number; 0 asks for the same speed, to the last bit.
+    follow : callable, optional
+        Each iteration follows the last point found (``follow(mach, previous)``; the p-k
+        method's local search, the p method's sweep of the grid steps around it); where it
+        cannot follow, the full search is used. If the followed point is not the full
+        search's first crossing at the matched Mach number, the iteration is redone with the
+        full search at every step.
+    seed : callable, optional
+        The first point to follow (the p-k method: the p method's cheap flutter point);
+        without it, the full search's.
 
     Returns
     -------
@@ -140,14 +144,14 @@ def matched_flutter(
         Its flutter point (``None`` without a matched point).
     """
     followed: list[st.FlutterPoint] = []
-    following = [follow is not None and seed is not None]
+    following = [follow is not None]
 
     def flutter_speed(mach: float) -> float | None:
         point = None
         if following[0]:
-            assert follow is not None and seed is not None
-            # Follow the last point, or start from the p method's (cheap) flutter point.
-            start = followed[-1] if followed else seed(mach)
+            assert follow is not None
+            # Follow the last point, or start from the seed's (cheap) flutter point.
+            start = followed[-1] if followed else (seed(mach) if seed is not None else None)
             if start is not None:
                 point = follow(mach, start)
         if point is None:

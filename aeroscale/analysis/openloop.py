@@ -288,8 +288,14 @@ def _flutter_search(system: Aeroelastic, search: _Search) -> _FlutterFound:
     low, high, method, tolerance = search.low, search.high, search.method, search.tolerance
     notes: list[str] = []
 
+    searched: dict[float, StabilityAt] = {}
+
     def analyse(mach: float) -> StabilityAt:
-        return stability_at(system, mach, (low, high), method, tolerance, search.steps)
+        # The matched Mach number is the last iterate's: searched once.
+        if mach not in searched:
+            speeds = (low, high)
+            searched[mach] = stability_at(system, mach, speeds, method, tolerance, search.steps)
+        return searched[mach]
 
     if search.iterates:
 
@@ -301,8 +307,19 @@ def _flutter_search(system: Aeroelastic, search: _Search) -> _FlutterFound:
             locus = st.p_sweep(model, low, high, upper=True)
             return StabilityAt(locus, tuple(st.p_crossings(model, locus, tolerance))).flutter
 
-        following = (follow, seed) if method == "pk" else (None, None)
-        found, result, point = matched_flutter(analyse, search.scales.mach, tolerance, *following)
+        def near(mach: float, previous: st.FlutterPoint) -> st.FlutterPoint | None:
+            model = system.model(mach)
+            return st.p_flutter_near(model, low, high, previous.speed, tolerance, search.steps)
+
+        if method == "pk":
+            found, result, point = matched_flutter(
+                analyse, search.scales.mach, tolerance, follow, seed
+            )
+        else:
+            # The p method's point near the last one is the full sweep's to the last bit
+            # (st.p_flutter_near), so the iterates are the full search's; 0 checks that at
+            # the matched Mach number.
+            found, result, point = matched_flutter(analyse, search.scales.mach, 0.0, near)
         mach, _, iterations, converged, reason = found
         if reason:
             notes.append(f"flutter: {reason}")

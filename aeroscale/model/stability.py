@@ -227,6 +227,48 @@ def p_sweep(
     return RootLocus(speeds, eigenvalues, "p")
 
 
+#: :func:`p_flutter_near` sweeps the starting grid's steps over near/NEAR_SPAN … near·NEAR_SPAN
+#: (a matched-point iterate's flutter speed moves by less than 7 % after the first).
+NEAR_SPAN = 1.1
+
+
+def p_flutter_near(
+    model: AeroelasticModel,
+    low: float,
+    high: float,
+    near: float,
+    tolerance: float = 1e-6,
+    steps: int = 0,
+) -> FlutterPoint | None:
+    """The first destabilising crossing that :func:`p_sweep` ``(model, low, high, steps)`` and
+    :func:`p_crossings` would find, if it lies near ``near``, at a fraction of their cost.
+
+    Only the starting grid's steps over near/NEAR_SPAN … near·NEAR_SPAN and one step either
+    side are swept. Each
+    step is halved by a rule of its two ends alone (:func:`root_loci.adaptive`), so these
+    steps are refined exactly as in the full sweep, the crossing's bracket is the same grid
+    step with the same roots at its ends, and its refinement (the same :func:`p_crossings`)
+    gives the same speed, to the last bit. What the window cannot see is a crossing below it:
+    ``None`` when an oscillatory root is already unstable at the window's first speed or none
+    crosses inside it (the caller then sweeps in full), and a caller that must be sure
+    compares with the full search (:func:`aeroscale.analysis.matched.matched_flutter` does at
+    the matched Mach number).
+    """
+    grid = root_loci.initial_grid(low, high, steps)
+    start = int(np.searchsorted(grid, near / NEAR_SPAN)) - 1
+    stop = int(np.searchsorted(grid, near * NEAR_SPAN)) + 1
+    window = grid[max(start, 0) : stop + 1]
+    if window.size < 2:
+        return None
+    speeds, sets, _ = root_loci.adaptive(_p_roots(model), window)
+    first = sets[0]
+    if np.any((first.imag > OSCILLATORY) & (first.real > 0.0)):
+        return None
+    sets[0] = first[np.lexsort((first.real, -np.abs(first.imag)))]
+    eigenvalues, _ = root_loci.track_sets(speeds, sets)
+    return first_flutter(p_crossings(model, RootLocus(speeds, eigenvalues, "p"), tolerance))
+
+
 def _max_oscillatory_real(model: AeroelasticModel, speed: float) -> float:
     roots = np.linalg.eigvals(model.system_matrix(speed))
     oscillatory = roots[np.abs(roots.imag) > OSCILLATORY]

@@ -7,11 +7,10 @@ loop); this module puts them in order and turns numerical failures into analysis
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from aeroscale.analysis.closedloop import Progress, closed_loop, no_progress
 from aeroscale.analysis.openloop import aerodynamic_extras, aeroelastic_system, open_loop
 from aeroscale.case.model import Case
 from aeroscale.case.resolved_toml import with_fitted_lags
@@ -19,6 +18,9 @@ from aeroscale.errors import AeroscaleError, AnalysisError
 from aeroscale.providers import AerodynamicsProvider, provider_call
 from aeroscale.registry import Registry
 from aeroscale.results import ClosedLoopPoint, Results
+
+if TYPE_CHECKING:
+    from aeroscale.analysis.closedloop import Progress
 
 __all__ = ["reference_aerodynamics", "run"]
 
@@ -52,6 +54,10 @@ def reference_aerodynamics(registry: Registry | None = None) -> AerodynamicsProv
     return None
 
 
+def _no_progress(stage: str, done: int, total: int) -> None:
+    return None
+
+
 def _overflowed(stage: str, exc: FloatingPointError) -> AnalysisError:
     return AnalysisError(
         f"{stage} left the floating-point range ({exc})",
@@ -69,7 +75,7 @@ def run(case: Case, progress: Progress | None = None, lco_map: Any = None) -> Re
     runs the limit-cycle analysis's tasks (:data:`aeroscale.analysis.lco.MapTasks`; default:
     in this process).
     """
-    tell = progress or no_progress
+    tell = progress or _no_progress
     total = 2 + sum(len(sim.speed_ratios) for sim in case.simulations)
     tell("open-loop stability", 0, total)
     system = aeroelastic_system(case)
@@ -103,10 +109,20 @@ def run(case: Case, progress: Progress | None = None, lco_map: Any = None) -> Re
             )
             lco, lco_arrays = analysis.to_json(), analysis.arrays()
         tell("closed loop", 1, total)
-        try:
-            rows, loci, simulations, notes, added = closed_loop(case, system, ol, tell, total)
-        except FloatingPointError as exc:
-            raise _overflowed("the closed-loop analysis", exc) from exc
+        rows: list[dict[str, Any]] = []
+        loci: list[Any] = []
+        simulations: list[Any] = []
+        notes: list[str] = []
+        added: Any = None
+        if case.provider("controller") is not None and case.provider("actuator") is not None:
+            # Lazy: the margins, the plant and the time loops are a closed loop's alone
+            # (closed_loop returns nothing without a controller and an actuator).
+            from aeroscale.analysis.closedloop import closed_loop
+
+            try:
+                rows, loci, simulations, notes, added = closed_loop(case, system, ol, tell, total)
+            except FloatingPointError as exc:
+                raise _overflowed("the closed-loop analysis", exc) from exc
     tell("done", total, total)
     return Results(
         case_name=case.name,
@@ -114,8 +130,8 @@ def run(case: Case, progress: Progress | None = None, lco_map: Any = None) -> Re
         scales=case.scales,
         open_loop=ol,
         closed_loop=[ClosedLoopPoint.from_row(row) for row in rows],
-        closed_loop_flutter=added.flutter,
-        loop_responses=list(added.responses),
+        closed_loop_flutter=None if added is None else added.flutter,
+        loop_responses=[] if added is None else list(added.responses),
         closed_loop_loci=loci,
         simulations=simulations,
         extras=extras,

@@ -17,6 +17,7 @@ import subprocess
 import sys
 import textwrap
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -73,7 +74,15 @@ HELP = (*HEAVY, "numpy", "scipy", "pydantic")
 
 PROBE = textwrap.dedent(
     """
-    import contextlib, importlib.machinery, io, json, os, sys
+    import contextlib, importlib.machinery, importlib.metadata, io, json, os, sys
+    # Each scan of the installed distributions' entry points, by group (pydantic's plugin
+    # lookup is one, the registry's another): counted before anything imports the function.
+    scans = []
+    entry_points = importlib.metadata.entry_points
+    def counted(**params):
+        scans.append(params.get("group"))
+        return entry_points(**params)
+    importlib.metadata.entry_points = counted
     # Packages under AEROSCALE_PROBE_FIRST shadow the installed ones: the editable install's
     # finder runs ahead of sys.path, so the path finder goes first here, with them in front.
     for root in filter(None, os.environ.get("AEROSCALE_PROBE_FIRST", "").split(os.pathsep)):
@@ -87,7 +96,7 @@ PROBE = textwrap.dedent(
             main()
         except SystemExit as exc:
             code = exc.code
-    print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
+    print(json.dumps({"code": code, "modules": sorted(sys.modules), "scans": scans}))
     """
 )
 
@@ -95,11 +104,17 @@ PROBE = textwrap.dedent(
 def imported_by(*args: str, pythonpath: Path | None = None) -> set[str]:
     """The modules in ``sys.modules`` after ``aeroscale ARGS`` ran (successfully) in a fresh
     interpreter, optionally with ``pythonpath`` ahead of the installed sources."""
+    return set(probe(*args, pythonpath=pythonpath)["modules"])
+
+
+def probe(*args: str, pythonpath: Path | None = None, code: str = PROBE) -> dict[str, Any]:
+    """What ``code`` (by default :data:`PROBE`: ``aeroscale ARGS``, successfully) reports from
+    a fresh interpreter: its modules and its entry-point scans."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
     if pythonpath is not None:
         env["AEROSCALE_PROBE_FIRST"] = str(pythonpath)
     done = subprocess.run(
-        [sys.executable, "-c", PROBE, json.dumps(list(args))],
+        [sys.executable, "-c", code, json.dumps(list(args))],
         capture_output=True,
         text=True,
         check=False,
@@ -108,9 +123,9 @@ def imported_by(*args: str, pythonpath: Path | None = None) -> set[str]:
         env=env,
     )
     assert done.returncode == 0, done.stderr
-    probe = json.loads(done.stdout.strip().splitlines()[-1])
-    assert probe["code"] == 0, done.stderr
-    return set(probe["modules"])
+    found: dict[str, Any] = json.loads(done.stdout.strip().splitlines()[-1])
+    assert found["code"] == 0, done.stderr
+    return found
 
 
 def over_budget(modules: set[str], forbidden: tuple[str, ...]) -> list[str]:
@@ -164,6 +179,41 @@ def test_open_loop_p_run_imports_no_heavy_library(tmp_path):
     assert "numpy" in modules  # the probe saw the run
 
 
+#: What only a closed loop needs: the margins, the plant with its actuators, the time loops.
+CLOSED_LOOP_ONLY = (
+    "aeroscale.analysis.closedloop",
+    "aeroscale.analysis.margins",
+    "aeroscale.analysis.plant",
+    "aeroscale.analysis.simulate",
+)
+
+
+def test_open_loop_run_imports_no_closed_loop_analysis(tmp_path):
+    found = probe("run", str(INCOMPRESSIBLE), "--no-record", "--json", "-o", str(tmp_path))
+    assert over_budget(set(found["modules"]), CLOSED_LOOP_ONLY) == []
+
+
+def test_a_run_scans_the_entry_points_once_for_aeroscale_plugins(tmp_path):
+    # pydantic's own plugin lookup (its first model) scans every distribution again; the CLI
+    # turns it off. The registry's scan, for the aeroscale group, is the one a run needs.
+    found = probe("run", str(INCOMPRESSIBLE), "--no-record", "--json", "-o", str(tmp_path))
+    assert found["scans"] == ["aeroscale"]
+
+
+def test_the_probe_sees_pydantic_s_plugin_lookup():
+    # The same counter outside the CLI: building a pydantic model scans for group "pydantic".
+    code = PROBE.split("from aeroscale.cli import main")[0] + textwrap.dedent(
+        """
+        os.environ.pop("PYDANTIC_DISABLE_PLUGINS", None)
+        import pydantic
+        class Model(pydantic.BaseModel):
+            x: int = 0
+        print(json.dumps({"code": 0, "modules": [], "scans": scans}))
+        """
+    )
+    assert "pydantic" in probe(code=code)["scans"]
+
+
 def test_open_loop_pk_run_imports_no_heavy_library(tmp_path):
     case = write_case(tmp_path, "pk", '[stability]\nmethod = "pk"\n')
     modules = imported_by("run", str(case), "--no-record", "--json", "-o", str(tmp_path / "o"))
@@ -174,6 +224,7 @@ def test_closed_loop_on_exact_states_imports_no_heavy_library(tmp_path):
     case = closed_loop_case(tmp_path, observer=False)
     modules = imported_by("run", str(case), "--no-record", "--json", "-o", str(tmp_path / "o"))
     assert over_budget(modules, CLOSED_LOOP) == []
+    assert "aeroscale.analysis.closedloop" in modules  # the probe saw the closed loop
 
 
 def test_closed_loop_with_kalman_imports_only_filterpy_and_what_it_needs(tmp_path):

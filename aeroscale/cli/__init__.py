@@ -4,6 +4,7 @@ several; the commands themselves stay thin."""
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -113,12 +114,24 @@ def main(argv: Sequence[str] | None = None) -> None:
     if threading.current_thread() is threading.main_thread():
         for signum in (signal.SIGTERM, signal.SIGINT):
             previous[signum] = signal.signal(signum, _terminate)
+    # pydantic looks for plugins of its own (a scan of every installed distribution's entry
+    # points) when it builds its first model; a command's case models use none, and the
+    # registry's scan for aeroscale's plugins is the one a command needs. A user's own
+    # setting is kept.
+    plugins = os.environ.get(_PYDANTIC_PLUGINS)
+    os.environ.setdefault(_PYDANTIC_PLUGINS, "__all__")
     try:
         code = _main(argv)
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+        if plugins is None:
+            os.environ.pop(_PYDANTIC_PLUGINS, None)
     sys.exit(code)
+
+
+#: The environment variable that turns pydantic's plugin lookup off ("__all__").
+_PYDANTIC_PLUGINS = "PYDANTIC_DISABLE_PLUGINS"
 
 
 def _main(argv: Sequence[str] | None) -> int:

@@ -102,7 +102,12 @@ class Settings(BaseModel):
     refuses a non-finite quantity such as ``"inf m"`` or ``"1e400 m"``)."""
 
     model_config = ConfigDict(
-        extra="forbid", frozen=True, validate_default=False, strict=True, allow_inf_nan=False
+        extra="forbid",
+        frozen=True,
+        validate_default=False,
+        strict=True,
+        allow_inf_nan=False,
+        defer_build=True,
     )
 
     @model_validator(mode="before")

@@ -2,8 +2,8 @@
 
 The analysis at one Mach number is given as a function (:mod:`aeroscale.analysis.openloop`
 passes its own), so this module knows only the iteration: secant steps safeguarded by
-bisection (:func:`match`), and for flutter the following of the p-k point between iterations
-(:func:`matched_flutter`).
+bisection (:func:`match`), and for flutter the following of the last flutter point between
+iterations, checked by the full search at the matched Mach number (:func:`matched_flutter`).
 """
 
 from __future__ import annotations

@@ -284,7 +284,8 @@ class _FlutterFound:
 
 def _flutter_search(system: Aeroelastic, search: _Search) -> _FlutterFound:
     """Flutter at the fixed Mach number, or iterated to the matched point (p-k following its
-    point between iterations; the p method searches afresh each time)."""
+    point between iterations; the p method sweeping the grid steps near its last point,
+    docs/theory.md §6)."""
     low, high, method, tolerance = search.low, search.high, search.method, search.tolerance
     notes: list[str] = []
 

@@ -228,7 +228,8 @@ def p_sweep(
 
 
 #: :func:`p_flutter_near` sweeps the starting grid's steps over near/NEAR_SPAN … near·NEAR_SPAN
-#: (a matched-point iterate's flutter speed moves by less than 7 % after the first).
+#: (between the shipped cases' matched-point iterates V̄_F moves by 6.4 % at most, from M = 0
+#: to the first estimate).
 NEAR_SPAN = 1.1
 
 
@@ -244,9 +245,9 @@ def p_flutter_near(
     :func:`p_crossings` would find, if it lies near ``near``, at a fraction of their cost.
 
     Only the starting grid's steps over near/NEAR_SPAN … near·NEAR_SPAN and one step either
-    side are swept. Each
-    step is halved by a rule of its two ends alone (:func:`root_loci.adaptive`), so these
-    steps are refined exactly as in the full sweep, the crossing's bracket is the same grid
+    side are swept. Each step is halved by a rule of its two ends alone
+    (:func:`root_loci.adaptive`), so these steps are refined exactly as in the full sweep
+    (short of its MAX_SPEEDS cap), the crossing's bracket is the same grid
     step with the same roots at its ends, and its refinement (the same :func:`p_crossings`)
     gives the same speed, to the last bit. What the window cannot see is a crossing below it:
     ``None`` when an oscillatory root is already unstable at the window's first speed or none

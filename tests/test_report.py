@@ -451,20 +451,32 @@ def test_terminal_crossings_name_the_mode_as_the_report_does():
 
 @pytest.mark.slow  # the closed-loop dlm run
 def test_every_uncropped_figure_fits_its_canvas(runs):
-    """A figure saved without ``bbox_inches="tight"`` (``crop=False``, docs/report.md) must
-    fit its canvas after its ``tight_layout``: nothing drawn outside it (it would be cut)."""
+    """A figure drawn by the SVG writer (``Figure.plot``) has every panel's axes box, with
+    the margins its tick labels and axis labels need, inside its canvas; a matplotlib figure
+    saved without ``bbox_inches="tight"`` (``crop=False``, docs/report.md) must fit its canvas
+    after its ``tight_layout``: nothing drawn outside it (it would be cut)."""
     from aeroscale.report import figures as fg
+    from aeroscale.report import svg
     from aeroscale.report.load_folder import load_run
 
     data = load_run(runs["control"])
     assert data.results is not None
-    uncropped = 0
+    fitted = 0
     for figure in fg.all_figures(data.results):
-        if not figure.crop:
-            uncropped += 1
+        if figure.plot is not None:
+            fitted += 1
+            plot = figure.plot
+            boxes, head = svg.layout(plot)
+            for x0, y0, x1, y1 in boxes:
+                # the left margin holds the y tick labels and label (≥ 20 pt), the bottom
+                # the x labels; a box of less than 40 pt would be an unreadable panel
+                assert 20.0 <= x0 and x1 - x0 >= 40.0 and x1 <= plot.width, figure.name
+                assert head <= y0 and y1 - y0 >= 40.0 and y1 <= plot.height, figure.name
+        elif not figure.crop:
+            fitted += 1
             box = figure.figure.get_tightbbox(figure.figure.canvas.get_renderer())
             width, height = figure.figure.get_size_inches()
             assert box.x0 >= 0 and box.y0 >= 0, figure.name
             assert box.x1 <= width and box.y1 <= height, figure.name
         figure.close()
-    assert uncropped >= 7  # the loci, the RFA fit, the simulations and the Kalman estimates
+    assert fitted >= 7  # the loci, the RFA fit, the simulations and the Kalman estimates

@@ -38,21 +38,25 @@ SVG_METADATA = {"Date": None}
 
 @dataclass
 class Figure:
-    """A built figure: ``name`` is a file stem, ``figure`` a matplotlib Figure."""
+    """A built figure: ``name`` is a file stem; ``plot`` the figure as data
+    (:class:`aeroscale.report.plot.Plot`, drawn by :mod:`aeroscale.report.svg` on the page
+    and by :mod:`aeroscale.report.mpl` for files), or ``figure`` a matplotlib Figure (the
+    study, similarity and design figures)."""
 
     name: str
     title: str
     caption: str
-    figure: Any
-    #: Fit the saved canvas to what is drawn (``bbox_inches="tight"``), which costs one more
-    #: drawing pass. A builder whose ``tight_layout`` keeps everything inside the canvas
-    #: passes ``crop=False`` (docs/report.md, "Cost"; tests/test_report.py checks that each
-    #: such figure of a run fits its canvas); a fixed aspect with a legend outside the axes,
-    #: or an axis label longer than its axes, needs the crop.
+    figure: Any = None
+    #: Fit a matplotlib figure's saved canvas to what is drawn (``bbox_inches="tight"``).
     crop: bool = True
+    plot: Any = None
 
     def svg(self) -> str:
         """The figure as an inline ``<svg>`` element (no XML prolog)."""
+        if self.plot is not None:
+            from aeroscale.report import svg
+
+            return svg.render(self.plot, self.name)
         buffer = io.StringIO()
         bbox = "tight" if self.crop else None
         self.figure.savefig(buffer, format="svg", bbox_inches=bbox, metadata=SVG_METADATA)
@@ -60,13 +64,20 @@ class Figure:
         return text[text.index("<svg") :]
 
     def save(self, stem: Path) -> list[Path]:
-        """Write ``stem.png`` and ``stem.svg``; returns both paths."""
+        """Write ``stem.png`` and ``stem.svg`` (matplotlib); returns both paths."""
         paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
-        self.figure.savefig(paths[0], dpi=110, bbox_inches="tight")
-        self.figure.savefig(paths[1], bbox_inches="tight", metadata=SVG_METADATA)
+        figure = self.figure
+        if figure is None:
+            from aeroscale.report import mpl
+
+            figure = self.figure = mpl.figure(self.plot)
+        figure.savefig(paths[0], dpi=110, bbox_inches="tight")
+        figure.savefig(paths[1], bbox_inches="tight", metadata=SVG_METADATA)
         return paths
 
     def close(self) -> None:
+        if self.figure is None:
+            return
         import matplotlib.pyplot as plt
 
         plt.close(self.figure)

@@ -10,7 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from aeroscale.report.figure_base import DEG, LIMIT_COLOUR, RUN_COLOURS, Figure, _pyplot, _slug
+from aeroscale.report import plot as pl
+from aeroscale.report.figure_base import DEG, LIMIT_COLOUR, RUN_COLOURS, Figure, _slug
 from aeroscale.results import DOF_NAMES, DisplayLimits, Results
 
 #: Buckets of the min/max envelope drawn for long time histories (see :func:`envelope`).
@@ -63,19 +64,26 @@ def time_histories(results: Results) -> list[Figure]:
     """One figure per simulation: plunge, pitch, flap, flap rate, hinge moment and power
     against t̄ (t in s on top), one colour per speed ratio, limits dashed, saturated
     intervals shaded."""
-    plt = _pyplot()
     s = results.scales
     figures = []
     rate, moment, power = DEG * s.pitch_frequency, s.moment_per_span, s.power_per_span
     for name, runs in _simulation_groups(results).items():
-        figures.append(
-            _time_history(plt, name, runs, DisplayLimits.of(runs[0]), s, rate, moment, power)
-        )
+        figures.append(_time_history(name, runs, DisplayLimits.of(runs[0]), s, rate, moment, power))
     return figures
 
 
+def _limit_lines(limit: float | None) -> dict[str, Any]:
+    """The dashed ±limit rules of a panel and their label."""
+    if limit is None:
+        return {}
+    rules = tuple(pl.Rule(sign * limit, colour=LIMIT_COLOUR, width=0.9, dash="dash")
+                  for sign in (1, -1))  # fmt: skip
+    note = pl.Note(0.99, 0.97, f"limit ±{limit:.4g}", coords="axes", colour=LIMIT_COLOUR,
+                   size=7.0, anchor="end", valign="top")  # fmt: skip
+    return {"rules": rules, "notes": (note,)}
+
+
 def _time_history(
-    plt: Any,
     name: str,
     runs: list[Any],
     limits: DisplayLimits,
@@ -98,37 +106,33 @@ def _time_history(
         ),
         ("power P, W/m", lambda r: r.power * power, None, 0),
     ]
-    fig, axes = plt.subplots(3, 2, figsize=(10.0, 8.5), sharex=True)
-    flat = axes.ravel(order="F")
+    built = []
     for index, (ylabel, series, limit, bit) in enumerate(panels):
-        ax = flat[index]
+        lines, spans = [], []
         for r, run in enumerate(runs):
             colour = RUN_COLOURS[r % len(RUN_COLOURS)]
-            ax.plot(*envelope(run.time, series(run)), lw=0.9, color=colour, label=_run_label(run))
+            lines.append(pl.Series(*envelope(run.time, series(run)), colour, width=0.9))
             if bit:
                 # a strip per run along the bottom: where this limit acted
                 low = SATURATION_STRIP * r
-                for a, b in _intervals(run.saturation & bit, run.time):
-                    ax.axvspan(a, b, ymin=low, ymax=low + SATURATION_STRIP, color=colour, lw=0)
-        if limit is not None:
-            for sign in (1, -1):
-                ax.axhline(sign * limit, color=LIMIT_COLOUR, lw=0.9, ls="--")
-            ax.text(
-                0.99, 0.97, f"limit ±{limit:.4g}", transform=ax.transAxes, ha="right",
-                va="top", fontsize=7, color=LIMIT_COLOUR,
-            )  # fmt: skip
-        ax.set_ylabel(ylabel)
-    for ax in (flat[2], flat[5]):
-        ax.set_xlabel("t̄ = ω_α t")
-    for ax in (flat[0], flat[3]):
-        w = s.pitch_frequency
-        ax.secondary_xaxis("top", functions=(lambda t, w=w: t / w, lambda t, w=w: t * w))
-        ax.set_title("t, s", fontsize=8, loc="right")
-    handles, labels = flat[0].get_legend_handles_labels()
-    outcomes = [f"{label}: {run.outcome}" for label, run in zip(labels, runs, strict=True)]
-    fig.suptitle(f"simulation {name}", fontsize=10)
-    fig.legend(handles, outcomes, loc="upper center", ncol=3, bbox_to_anchor=(0.5, 0.965))
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+                spans += [pl.Span(a, b, low, low + SATURATION_STRIP, colour)
+                          for a, b in _intervals(run.saturation & bit, run.time)]  # fmt: skip
+        bottom, top = index % 3 == 2, index % 3 == 0
+        x = pl.Axis(
+            "t̄ = ω_α t" if bottom else "", ticks=bottom,
+            secondary="t, s" if top else None, factor=1.0 / s.pitch_frequency,
+        )  # fmt: skip
+        built.append(pl.Panel(tuple(lines), x, pl.Axis(ylabel), spans=tuple(spans),
+                              **_limit_lines(limit)))  # fmt: skip
+    entries = tuple(
+        pl.LegendEntry(f"{_run_label(run)}: {run.outcome}", RUN_COLOURS[r % len(RUN_COLOURS)], 0.9)
+        for r, run in enumerate(runs)
+    )
+    order = (0, 3, 1, 4, 2, 5)  # the panels of each column top to bottom, row by row
+    plot = pl.Plot(
+        tuple(built[i] for i in order), rows=3, cols=2, width=720.0, height=612.0,
+        title=f"simulation {name}", legend=pl.Legend(entries=entries, columns=3, size=9.0),
+    )  # fmt: skip
     return Figure(
         f"simulation-{_slug(name)}",
         f"Simulation {name}",
@@ -136,14 +140,12 @@ def _time_history(
         "limits; the coloured strips along the bottom of the flap, flap-rate and "
         "hinge-moment panels mark where that limit acted (one strip per run, in its "
         "colour).",
-        fig,
-        crop=False,  # tight_layout keeps it inside its canvas
+        plot=plot,
     )
 
 
 def kalman_estimates(results: Results) -> list[Figure]:
     """True states (solid) against the Kalman estimates (dashed), per observer simulation."""
-    plt = _pyplot()
     s = results.scales
     figures = []
     for name, runs in _simulation_groups(results).items():
@@ -160,31 +162,33 @@ def kalman_estimates(results: Results) -> list[Figure]:
             ("flap β, deg", surface, DEG),
             ("flap rate β̇, deg/s", dof + surface, DEG * s.pitch_frequency),
         ]
-        fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.0), sharex=True)
-        for ax, (ylabel, index, factor) in zip(axes.ravel(), states, strict=True):
+        panels = []
+        for p, (ylabel, index, factor) in enumerate(states):
+            lines = []
             for r, run in enumerate(runs):
                 colour = RUN_COLOURS[r % len(RUN_COLOURS)]
                 true = run.response.states[:, index] * factor
                 estimate = run.response.estimates[:, index] * factor
-                label = f"{_run_label(run)} true"
-                ax.plot(*envelope(run.time, true), color=colour, lw=1.0, label=label)
-                ax.plot(
-                    *envelope(run.time, estimate), color=colour, lw=1.0, ls="--", label="estimate"
+                lines.append(
+                    pl.Series(*envelope(run.time, true), colour, label=f"{_run_label(run)} true")
                 )
-            ax.set_ylabel(ylabel)
-        for ax in axes[1]:
-            ax.set_xlabel("t̄ = ω_α t")
-        axes[0][0].legend(fontsize=8, ncol=2)
-        fig.suptitle(f"Kalman estimates (dashed) against the true states (solid): {name}")
-        fig.tight_layout()
+                lines.append(pl.Series(*envelope(run.time, estimate), colour, dash="dash",
+                                       label="estimate"))  # fmt: skip
+            bottom = p >= 2
+            legend = pl.Legend(columns=2) if p == 0 else None
+            x = pl.Axis("t̄ = ω_α t" if bottom else "", ticks=bottom)
+            panels.append(pl.Panel(tuple(lines), x, pl.Axis(ylabel), legend=legend))
+        plot = pl.Plot(
+            tuple(panels), rows=2, cols=2, width=720.0, height=432.0,
+            title=f"Kalman estimates (dashed) against the true states (solid): {name}",
+        )  # fmt: skip
         figures.append(
             Figure(
                 f"kalman-{_slug(name)}",
                 f"Kalman estimates, {name}",
                 "The observer's state estimates fed back to the controller, against the "
                 "simulated states.",
-                fig,
-                crop=False,  # tight_layout keeps it inside its canvas
+                plot=plot,
             )
         )
     return figures

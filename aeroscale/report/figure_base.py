@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from aeroscale.model import modes as md
+from aeroscale.report.plot import Marker
 from aeroscale.results import DOF_NAMES, CriticalPoint, Results
 
 #: Matplotlib's tab10: plunge, pitch, flap, then further modes.
@@ -156,22 +157,9 @@ def point_text(results: Results, point: CriticalPoint, label: str) -> str:
     return text
 
 
-def _speed_axis(ax: Any, results: Results, where: str = "top") -> None:
-    """A secondary V axis in m/s."""
-    factor = results.scales.speed(1.0)
-    axis = ax.secondary_xaxis(where, functions=(lambda v: v * factor, lambda v: v / factor))
-    axis.set_xlabel("V, m/s (TAS)")
-
-
-def _frequency_axis(ax: Any, results: Results) -> None:
-    hz = results.scales.pitch_frequency / (2 * math.pi)
-    axis = ax.secondary_yaxis("right", functions=(lambda w: w * hz, lambda f: f / hz))
-    axis.set_ylabel("f, Hz")
-
-
-def _critical_points(results: Results) -> list[tuple[CriticalPoint, str, str, str]]:
+def _critical_points(results: Results) -> list[tuple[CriticalPoint, str, str, Marker]]:
     ol = results.open_loop
-    out = []
+    out: list[tuple[CriticalPoint, str, str, Marker]] = []
     if ol.flutter is not None:
         out.append((ol.flutter, "flutter", FLUTTER_COLOUR, "*"))
     if ol.divergence is not None:

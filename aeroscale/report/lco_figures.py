@@ -1,24 +1,27 @@
 """The bifurcation diagram of a run's ``[lco]`` analysis (docs/lco.md): per DOF, the LCO's
 peak amplitude over the freeplay band's width (in degrees or ξ without a band) against
 V/V_F; the up and down sweeps, the runs from the configured start and the continued branch,
-stable filled and unstable hollow. A function of the results' ``open_loop.lco*`` keys;
-matplotlib is imported inside it."""
+stable filled and unstable hollow. A function of the results' ``open_loop.lco*`` keys,
+returned as data (:mod:`aeroscale.report.plot`)."""
 
 from __future__ import annotations
 
 import math
 from typing import Any
 
-from aeroscale.report.figure_base import FLUTTER_COLOUR, RUN_COLOURS, Figure, _pyplot
+import numpy as np
+
+from aeroscale.report import plot as pl
+from aeroscale.report.figure_base import FLUTTER_COLOUR, RUN_COLOURS, Figure
 from aeroscale.results import Results
 
 #: DOF names in plant order, and how an amplitude without a band is shown.
 DOFS = ("plunge", "pitch", "flap")
 #: Marker and colour of each branch.
-BRANCH_STYLES = {
+BRANCH_STYLES: dict[str, tuple[pl.Marker, str]] = {
     "up": ("^", RUN_COLOURS[0]),
     "down": ("v", RUN_COLOURS[1]),
-    "start": (".", "0.45"),
+    "start": (".", "#737373"),
     "continuation": ("o", RUN_COLOURS[2 % len(RUN_COLOURS)]),
 }
 LCO_KINDS = ("period-1", "multi-period", "aperiodic")
@@ -34,58 +37,51 @@ def lco_diagram(results: Results) -> Figure | None:
     if not rows or not dofs:
         return None
     band = lco.get("lco_band") or 0.0
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, len(dofs), figsize=(4.0 * len(dofs), 3.8), squeeze=False)
-    for ax, dof in zip(axes[0], dofs, strict=True):
+    panels = []
+    for p, dof in enumerate(dofs):
+        series = []
         for branch, (marker, colour) in BRANCH_STYLES.items():
             points = [r for r in rows if r.get("branch") == branch]
             if not points:
                 continue
-            x = [float(r["speed_ratio"]) for r in points]
-            y = [_shown(r, dof, band) for r in points]
-            filled = [r.get("stable") is not False for r in points]
+            x = np.array([float(r["speed_ratio"]) for r in points])
+            y = np.array([_shown(r, dof, band) for r in points])
+            filled = np.array([r.get("stable") is not False for r in points])
             if branch == "continuation":
-                ax.plot(x, y, "-", color=colour, lw=1.2)
-            ax.scatter(
-                [xi for xi, f in zip(x, filled, strict=True) if f],
-                [yi for yi, f in zip(y, filled, strict=True) if f],
-                marker=marker, color=colour, s=26, label=f"{branch}", zorder=3,
-            )  # fmt: skip
-            hollow = [(xi, yi) for xi, yi, f in zip(x, y, filled, strict=True) if not f]
-            if hollow:
-                ax.scatter(
-                    [h[0] for h in hollow], [h[1] for h in hollow], marker=marker,
-                    facecolors="none", edgecolors=colour, s=26, label=f"{branch} (unstable)",
-                    zorder=3,
-                )  # fmt: skip
-        ax.axvline(1.0, color=FLUTTER_COLOUR, lw=0.8, ls=":", label="linear flutter")
-        ax.set_xlabel("V / V_F")
-        ax.set_ylabel(_axis_label(dof, band))
-        ax.set_title(dof)
-        ax.grid(True, lw=0.3)
+                series.append(pl.Series(x, y, colour, 1.2))
+            series.append(pl.Series(x[filled], y[filled], colour, marker=marker, size=6.0,
+                                    line=False, label=branch))  # fmt: skip
+            if not filled.all():
+                series.append(pl.Series(x[~filled], y[~filled], colour, marker=marker,
+                                        size=6.0, hollow=True, line=False,
+                                        label=f"{branch} (unstable)"))  # fmt: skip
         # Scaled to the periodic LCOs: a motion still growing at the end of its run (at the
         # flutter speed itself, neutral) would flatten them; it is drawn at the top edge.
         periodic = [_shown(r, dof, band) for r in rows if r.get("kind") in LCO_KINDS[:2]]
         periodic = [v for v in periodic if math.isfinite(v)]
+        y_axis = pl.Axis(_axis_label(dof, band), low=0.0)
         if periodic and max(periodic) > 0.0:
             top = 1.3 * max(periodic)
-            ax.set_ylim(0.0, top)
+            y_axis = pl.Axis(_axis_label(dof, band), 0.0, top)
             over = [r for r in rows if _shown(r, dof, band) > top]
-            ax.scatter(
-                [float(r["speed_ratio"]) for r in over], [top] * len(over), marker="^",
-                color="0.3", s=30, clip_on=False, label="beyond the axis" if over else None,
-            )  # fmt: skip
-        else:
-            ax.set_ylim(bottom=0.0)
-    axes[0][-1].legend(fontsize=7)
+            if over:
+                series.append(pl.Series(np.array([float(r["speed_ratio"]) for r in over]),
+                                        np.full(len(over), top), "#4d4d4d", marker="^",
+                                        size=6.5, line=False, clip=False,
+                                        label="beyond the axis"))  # fmt: skip
+        rule = pl.Rule(1.0, "x", FLUTTER_COLOUR, 0.8, "dot", "linear flutter")
+        legend = pl.Legend("upper left", size=7.5) if p == len(dofs) - 1 else None
+        panels.append(pl.Panel(tuple(series), pl.Axis("V / V_F"), y_axis, title=dof,
+                               rules=(rule,), legend=legend))  # fmt: skip
     onset, stable = lco.get("lco_onset_ratio"), lco.get("lco_stable_onset_ratio")
-    fig.suptitle(
+    title = (
         "LCO bifurcation diagram: onset from the start "
         + ("—" if onset is None else f"{onset:.3f} V_F")
         + ", lowest stable LCO "
         + ("—" if stable is None else f"{stable:.3f} V_F")
     )
-    fig.tight_layout()
+    plot = pl.Plot(tuple(panels), rows=1, cols=len(dofs), width=288.0 * len(dofs),
+                   height=288.0, title=title)  # fmt: skip
     return Figure(
         "lco-bifurcation",
         "LCO bifurcation diagram",
@@ -96,7 +92,7 @@ def lco_diagram(results: Results) -> Figure | None:
         "at 0; a divergent one is left out; one beyond the axis (still growing when its run ended) "
         "is drawn at its top edge."
         + (f" Amplitudes over the band width {math.degrees(band):.4g}°." if band else ""),
-        fig,
+        plot=plot,
     )
 
 

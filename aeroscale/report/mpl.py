@@ -88,7 +88,7 @@ def _panel(ax: Any, panel: pl.Panel) -> None:
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     if panel.equal:
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel(panel.x.label)
     ax.set_ylabel(panel.y.label)
     if panel.title:

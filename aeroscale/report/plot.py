@@ -241,6 +241,11 @@ def _axis_range(axis: Axis, data: tuple[float, float] | None) -> tuple[float, fl
     return low, high
 
 
+def auto_range(arrays: Sequence[np.ndarray], scale: Scale = "linear") -> tuple[float, float]:
+    """The automatic range of an axis over the finite values of ``arrays`` (5 % margin)."""
+    return _axis_range(Axis(scale=scale), _finite_range(arrays, scale == "log"))
+
+
 def limits(panel: Panel) -> tuple[tuple[float, float], tuple[float, float]]:
     """The drawn x and y ranges of a panel: each axis's fixed ends, the others from the
     finite data (series and rules) with a 5 % margin, as matplotlib's autoscaling."""

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from aeroscale.model import modes as md
+from aeroscale.report import plot as pl
 from aeroscale.report.figure_base import (
     FLUTTER_COLOUR,
     G_CEILING,
@@ -19,11 +20,8 @@ from aeroscale.report.figure_base import (
     MODE_COLOURS,
     Figure,
     _critical_points,
-    _frequency_axis,
     _mach_dependent,
     _mach_text,
-    _pyplot,
-    _speed_axis,
     mode_colour,
     open_loop_names,
     point_text,
@@ -32,82 +30,95 @@ from aeroscale.report.figure_base import (
 from aeroscale.results import DOF_NAMES, Results
 
 
+def _marker(
+    x: float, y: float, marker: pl.Marker, colour: str, size: float, clip: bool = True
+) -> pl.Series:
+    return pl.Series(np.array([x]), np.array([y]), colour, marker=marker, size=size,
+                     line=False, clip=clip)  # fmt: skip
+
+
 def vg_vf(results: Results, crossings: Sequence[Any] = ()) -> Figure:
     """V-g and V-f diagrams of the open loop, one coloured line per structural mode.
 
     ``crossings`` are the results document's ``open_loop.crossings`` (when present): each
     crossing other than the flutter point is marked with an open circle on g = 0.
     """
-    plt = _pyplot()
     ol = results.open_loop
     locus, names = ol.locus, open_loop_names(results)
-    fig, (ax_g, ax_f) = plt.subplots(2, 1, figsize=(8.0, 8.0), sharex=True)
-    shown = set()
+    g_lines, f_lines = [], []
+    entries: dict[str, pl.LegendEntry] = {}
     for j, name in enumerate(names.names):
         if name in (md.LAG, md.CONJUGATE):
             continue
         colour = mode_colour(name, names.structural)
-        label = f"{name} mode" if name not in shown else None
-        shown.add(name)
+        entries.setdefault(name, pl.LegendEntry(f"{name} mode", colour, 1.6))
         g = locus.damping[:, j].copy()
         g[g < G_FLOOR] = np.nan  # off the axis, not drawn along its edge
-        ax_g.plot(locus.speeds, g, color=colour, lw=1.6, label=label)
-        ax_f.plot(locus.speeds, locus.frequency[:, j], color=colour, lw=1.6, label=label)
+        g_lines.append(pl.Series(locus.speeds, g, colour, width=1.6))
+        f_lines.append(pl.Series(locus.speeds, locus.frequency[:, j], colour, width=1.6))
     hidden = len(names.columns(md.LAG))
-    ax_g.axhline(0.0, color="k", lw=0.7)
-    ax_g.set_ylabel("damping g = 2σ/ω")
-    low, high = ax_g.get_ylim()
-    ax_g.set_ylim(max(low, G_FLOOR - 0.05), min(max(0.25, high), G_CEILING))
-    ax_f.set_ylabel("frequency ω/ω_α")
-    ax_f.set_xlabel(speed_label(results))
-    ax_f.set_ylim(bottom=0.0)
-    _frequency_axis(ax_f, results)
-    _speed_axis(ax_g, results)
+    low, high = pl.auto_range([s.y for s in g_lines] + [np.zeros(1)])
+    g_axis = pl.Axis("damping g = 2σ/ω", max(low, G_FLOOR - 0.05), min(max(0.25, high), G_CEILING))
+    rules: list[pl.Rule] = []
+    g_marks: list[pl.Series] = []
+    f_marks: list[pl.Series] = []
+    notes = []
     for point, label, colour, marker in _critical_points(results):
-        for ax in (ax_g, ax_f):
-            ax.axvline(point.speed, color=colour, lw=0.9, ls="--")
+        rules.append(pl.Rule(point.speed, "x", colour, 0.9, "dash"))
         if point.flutter is not None:
-            ax_g.plot(point.speed, 0.0, marker, color=colour, ms=12, zorder=5)
-            ax_f.plot(point.speed, point.flutter.frequency_ratio, marker, color=colour, ms=12)
+            g_marks.append(_marker(point.speed, 0.0, marker, colour, 12.0))
+            f_marks.append(
+                _marker(point.speed, point.flutter.frequency_ratio, marker, colour, 12.0)
+            )
         else:
-            ax_f.plot(point.speed, 0.0, marker, color=colour, ms=8, clip_on=False, zorder=5)
-        ax_g.annotate(
-            point_text(results, point, label),
-            xy=(point.speed, 0.0),
-            xytext=(0.3, 0.78 if label == "divergence" else 0.56),
-            textcoords="axes fraction",
-            fontsize=8,
-            color=colour,
-            bbox={"boxstyle": "round", "fc": "white", "ec": colour, "alpha": 0.9},
-            arrowprops={"arrowstyle": "->", "color": colour, "lw": 0.8},
+            f_marks.append(_marker(point.speed, 0.0, marker, colour, 8.0, clip=False))
+        notes.append(
+            pl.Note(
+                0.3,
+                0.93 if label == "divergence" else 0.7,
+                point_text(results, point, label),
+                coords="axes",
+                colour=colour,
+                size=8.0,
+                valign="top",
+                box=True,
+                arrow_to=(point.speed, 0.0),
+            )
         )
     for crossing in crossings:
         speed = crossing.get("speed") if isinstance(crossing, dict) else None
         if isinstance(speed, int | float) and not (
             ol.flutter is not None and abs(speed - ol.flutter.speed) < 1e-9
         ):
-            ax_g.plot(speed, 0.0, "o", mfc="white", mec=FLUTTER_COLOUR, ms=7)
-    handles, labels = ax_g.get_legend_handles_labels()
-    order = sorted(range(len(labels)), key=lambda i: _mode_order(labels[i], names.structural))
-    ax_g.legend(
-        [handles[i] for i in order],
-        [labels[i] for i in order],
-        loc="upper left",
-        title="modes (dominant DOF)",
+            g_marks.append(pl.Series(np.array([float(speed)]), np.zeros(1), FLUTTER_COLOUR,
+                                     marker="o", size=7.0, hollow=True, line=False))  # fmt: skip
+    order = sorted(entries, key=lambda name: _mode_order(f"{name} mode", names.structural))
+    title = f"open loop, {ol.method} method, {_mach_text(results)}" + (
+        f"; {hidden} lag/real roots not drawn" if hidden else ""
     )
-    ax_g.set_title(
-        f"open loop, {ol.method} method, {_mach_text(results)}"
-        + (f"; {hidden} lag/real roots not drawn" if hidden else "")
+    top = pl.Panel(
+        (*g_lines, *g_marks),
+        pl.Axis(ticks=False, secondary="V, m/s (TAS)", factor=results.scales.speed(1.0)),
+        g_axis,
+        title=title,
+        rules=(pl.Rule(0.0, colour="#000000", width=0.7), *rules),
+        notes=tuple(notes),
+        legend=pl.Legend(title="modes (dominant DOF)", entries=tuple(entries[n] for n in order)),
     )
-    fig.tight_layout()
+    hz = results.scales.pitch_frequency / (2 * math.pi)
+    bottom = pl.Panel(
+        (*f_lines, *f_marks),
+        pl.Axis(speed_label(results)),
+        pl.Axis("frequency ω/ω_α", low=0.0, secondary="f, Hz", factor=hz),
+        rules=tuple(rules),
+    )
     return Figure(
         "vg-vf",
         "V-g and V-f diagrams",
         "Damping and frequency of each mode against speed; modes named by the degree of "
         "freedom holding most of their kinetic energy at the lowest speed. The aerodynamic "
         "lag states' real roots have no frequency and are not drawn.",
-        fig,
-        crop=False,  # tight_layout keeps it inside its canvas
+        plot=pl.Plot((top, bottom), rows=2, cols=1, width=576.0, height=576.0),
     )
 
 
@@ -122,15 +133,13 @@ def _mode_order(label: str, structural: Sequence[str]) -> int:
 LOCUS_TICKS = 4
 
 
-def _speed_marks(ax: Any, speeds: Any, roots: Any, keep: Any, colour: str) -> None:
+def _speed_marks(speeds: Any, roots: Any, keep: Any, colour: str) -> dict[str, list[Any]]:
     """An arrow along a branch in the direction of growing V̄, and dots labelled with V̄ at
     a few round speeds (the same speeds on every branch)."""
-    from matplotlib.ticker import MaxNLocator
-
     speeds = np.asarray(speeds, dtype=float)
     index = np.flatnonzero(keep)
     if index.size < 3 or speeds.size != roots.size:
-        return
+        return {}
     low, high = float(speeds[index[0]]), float(speeds[index[-1]])
 
     def at(speed: float) -> int:
@@ -140,36 +149,34 @@ def _speed_marks(ax: Any, speeds: Any, roots: Any, keep: Any, colour: str) -> No
     # mid-range, pointing to a speed 5 % of the range higher
     middle, after = at(0.5 * (low + high)), at(0.55 * high + 0.45 * low)
     if after == middle:
-        return
-    ax.annotate(
-        "",
-        xy=(roots[after].real, roots[after].imag),
-        xytext=(roots[middle].real, roots[middle].imag),
-        arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.2, "mutation_scale": 14},
-    )
-    for tick in MaxNLocator(LOCUS_TICKS).tick_values(low, high):
-        if not low <= tick <= high:
-            continue
-        i = at(float(tick))
-        ax.plot(roots[i].real, roots[i].imag, "o", ms=3.5, color=colour, zorder=4)
-        ax.annotate(
-            f"{tick:g}",
-            (roots[i].real, roots[i].imag),
-            xytext=(4, 3),
-            textcoords="offset points",
-            fontsize=7.5,
-            color=colour,
-        )
+        return {}
+    start, end = roots[middle], roots[after]
+    arrows = [pl.Arrow((start.real, start.imag), (end.real, end.imag), colour, 8.0)]
+    dots, notes = [], []
+    ticks, _ = pl.nice_ticks(low, high, LOCUS_TICKS + 1)
+    for tick in ticks:
+        root = roots[at(tick)]
+        dots.append(root)
+        notes.append(pl.Note(root.real, root.imag, f"{tick:g}", colour=colour, size=7.5,
+                             offset=(4.0, 3.0)))  # fmt: skip
+    series = []
+    if dots:
+        z = np.asarray(dots)
+        series.append(pl.Series(z.real, z.imag, colour, marker="o", size=3.5, line=False))
+    return {"arrows": arrows, "series": series, "notes": notes}
 
 
 def _locus_panel(
-    ax: Any,
     eigenvalues: Any,
     names: md.ModeNames,
-    style: dict[str, Any],
+    width: float,
+    dash: pl.Dash,
     label_suffix: str,
     speeds: Any = None,
-) -> None:
+) -> dict[str, list[Any]]:
+    """The branches of a locus (and their V̄ marks), with legend entries, by kind."""
+    out: dict[str, list[Any]] = {"series": [], "arrows": [], "notes": [], "entries": []}
+    marks: list[Any] = []
     shown: set[str] = set()
     # legend order: plunge, pitch, flap, further modes, then the lag roots
     order = sorted(
@@ -188,59 +195,85 @@ def _locus_panel(
         elif name == md.LAG and md.LAG not in shown:
             label = f"lag / real roots{label_suffix}"
         shown.add(name)
-        ax.plot(roots.real[keep], roots.imag[keep], color=colour, label=label, **style)
+        if label is not None:
+            out["entries"].append(pl.LegendEntry(label, colour, width, dash))
+        out["series"].append(pl.Series(roots.real[keep], roots.imag[keep], colour, width, dash))
         if speeds is not None and name != md.LAG:
-            _speed_marks(ax, speeds, roots, keep, colour)
+            found = _speed_marks(speeds, roots, keep, colour)
+            marks += found.get("series", [])
+            out["arrows"] += found.get("arrows", [])
+            out["notes"] += found.get("notes", [])
+    out["series"] += marks  # the dots over every branch
+    return out
 
 
-def _locus_axes(ax: Any, results: Results) -> None:
-    ax.axvline(0.0, color="k", lw=0.7)
-    ax.set_xlabel("Re λ / ω_α (growth rate)")
-    ax.set_ylabel("Im λ / ω_α")
-    hz = results.scales.pitch_frequency / (2 * math.pi)
-    ax.secondary_yaxis("right", functions=(lambda w: w * hz, lambda f: f / hz)).set_ylabel("f, Hz")
-    w = results.scales.pitch_frequency
-    ax.secondary_xaxis("top", functions=(lambda s: s * w, lambda s: s / w)).set_xlabel("σ, 1/s")
-
-
-def _zoom(ax: Any, eigenvalues: Any) -> None:
-    """Limit the view to the oscillatory roots (lag roots lie far to the left)."""
+def _locus_axes(results: Results, eigenvalues: Any) -> tuple[pl.Axis, pl.Axis]:
+    """The axes of a locus, limited to the oscillatory roots (lag roots lie far to the
+    left), with σ in 1/s on top and f in Hz on the right."""
     finite = eigenvalues[np.isfinite(eigenvalues)]
     osc = finite[np.abs(finite.imag) > md.REAL_ROOT]
+    x_range: tuple[float | None, float | None] = (None, None)
+    y_range: tuple[float | None, float | None] = (None, None)
     if osc.size:
         left = float(np.min(osc.real))
         right = max(float(np.max(osc.real)), 0.05)
         span = right - left
-        ax.set_xlim(left - 0.1 * span, right + 0.1 * span)
-        ax.set_ylim(0.0, 1.1 * float(np.max(osc.imag)))
+        x_range = (left - 0.1 * span, right + 0.1 * span)
+        y_range = (0.0, 1.1 * float(np.max(osc.imag)))
+    w = results.scales.pitch_frequency
+    x = pl.Axis("Re λ / ω_α (growth rate)", *x_range, secondary="σ, 1/s", factor=w)
+    y = pl.Axis("Im λ / ω_α", *y_range, secondary="f, Hz", factor=w / (2 * math.pi))
+    return x, y
+
+
+def _locus_plot(
+    branches: list[dict[str, list[Any]]],
+    axes: tuple[pl.Axis, pl.Axis],
+    title: str,
+    width: float,
+    extra: Sequence[pl.Series] = (),
+    entries: Sequence[pl.LegendEntry] = (),
+    legend_title: str | None = None,
+) -> pl.Plot:
+    series = [s for b in branches for s in b["series"]]
+    panel = pl.Panel(
+        (*series, *extra),
+        *axes,
+        title=title,
+        rules=(pl.Rule(0.0, "x", "#000000", 0.7),),
+        notes=tuple(n for b in branches for n in b["notes"]),
+        arrows=tuple(a for b in branches for a in b["arrows"]),
+        legend=pl.Legend(
+            "outside right",
+            legend_title,
+            (*(e for b in branches for e in b["entries"]), *entries),
+        ),
+    )
+    return pl.Plot((panel,), width=width, height=360.0)
 
 
 def root_locus(results: Results) -> Figure:
     """The open-loop root locus (upper half plane), coloured as in V-g and V-f."""
-    plt = _pyplot()
     ol = results.open_loop
     names = open_loop_names(results)
-    fig, ax = plt.subplots(figsize=(8.0, 5.0))
-    _locus_panel(ax, ol.locus.eigenvalues, names, {"lw": 1.4}, "", ol.locus.speeds)
-    _locus_axes(ax, results)
-    _zoom(ax, ol.locus.eigenvalues)
+    branches = [_locus_panel(ol.locus.eigenvalues, names, 1.4, "solid", "", ol.locus.speeds)]
+    extra, entries = [], []
     if ol.flutter is not None and ol.flutter.flutter is not None:
         root = ol.flutter.flutter.eigenvalue
-        ax.plot(root.real, abs(root.imag), "*", color=FLUTTER_COLOUR, ms=13, label="flutter")
+        extra.append(_marker(root.real, abs(root.imag), "*", FLUTTER_COLOUR, 13.0))
+        entries.append(pl.LegendEntry("flutter", FLUTTER_COLOUR, marker="*", size=10.0, line=False))
     speeds = ol.locus.speeds
-    ax.set_title(
-        f"open-loop root locus, V̄ from {speeds[0]:g} to {speeds[-1]:g} ({_mach_text(results)})"
+    title = f"open-loop root locus, V̄ from {speeds[0]:g} to {speeds[-1]:g} ({_mach_text(results)})"
+    plot = _locus_plot(
+        branches, _locus_axes(results, ol.locus.eigenvalues), title, 720.0, extra, entries, "modes"
     )
-    ax.legend(loc="best", title="modes")
-    fig.tight_layout()
     return Figure(
         "root-locus",
         "Root locus",
         "Eigenvalues of the aeroelastic system as V̄ grows (upper half plane): the arrows "
         "point the way V̄ grows, the labelled dots mark V̄ along each mode; the flutter root "
         "crosses Re λ = 0.",
-        fig,
-        crop=False,  # tight_layout keeps it inside its canvas
+        plot=plot,
     )
 
 
@@ -248,36 +281,36 @@ def closed_loop_locus(results: Results) -> Figure | None:
     """Root locus with control (solid) over the open loop's (faint), same mode colours."""
     if not results.closed_loop_loci:
         return None
-    plt = _pyplot()
     ol = results.open_loop
     names = open_loop_names(results)
     closed = results.closed_loop_loci[0]
-    fig, ax = plt.subplots(figsize=(10.0, 5.0))
-    _locus_panel(ax, ol.locus.eigenvalues, names, {"ls": ":", "lw": 1.2}, " (no control)")
+    branches = [_locus_panel(ol.locus.eigenvalues, names, 1.2, "dot", " (no control)")]
     if closed.eigenvalues.shape == ol.locus.eigenvalues.shape:
         closed_names = md.match_columns(closed.eigenvalues, ol.locus.eigenvalues, names)
     else:
         closed_names = md.ModeNames((md.LAG,) * closed.eigenvalues.shape[1], names.structural)
-    _locus_panel(ax, closed.eigenvalues, closed_names, {"lw": 1.8}, " (LQR)", closed.speeds)
-    _locus_axes(ax, results)
-    _zoom(ax, np.concatenate([ol.locus.eigenvalues.ravel(), closed.eigenvalues.ravel()]))
-    ax.set_title("root locus with control (solid) and without (dotted)")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.1, 1.0))
-    fig.tight_layout()
+    branches.append(
+        _locus_panel(closed.eigenvalues, closed_names, 1.8, "solid", " (LQR)", closed.speeds)
+    )
+    both = np.concatenate([ol.locus.eigenvalues.ravel(), closed.eigenvalues.ravel()])
+    plot = _locus_plot(
+        branches,
+        _locus_axes(results, both),
+        "root locus with control (solid) and without (dotted)",
+        792.0,
+    )
     return Figure(
         "closed-loop-locus",
         "Root locus with and without control",
         "Eigenvalues of A − BK (solid; arrows the way V̄ grows, labelled dots mark V̄) and A "
         "(dotted) over the stability interval; the gain is designed at each speed (or at the "
         "controller's design speed).",
-        fig,
-        crop=False,  # tight_layout keeps it inside its canvas
+        plot=plot,
     )
 
 
 def rfa_fit(results: Results) -> Figure:
     """Each element of Q(ik): the tabulated aerodynamics (markers) against the RFA (lines)."""
-    plt = _pyplot()
     rfa = results.open_loop.rfa
     k = np.asarray(rfa.reduced_frequencies)
     exact = np.asarray(rfa.exact)
@@ -286,27 +319,45 @@ def rfa_fit(results: Results) -> Figure:
     fit = rfa.evaluate(1j * fine)
     rows = ("−C_l", "2C_m", "2C_h")
     cols = ("ξ", "α", "β")
-    fig, axes = plt.subplots(n, n, figsize=(9.0, 2.3 * n + 0.6), sharex=True, squeeze=False)
+    re, im = MODE_COLOURS[0], MODE_COLOURS[1]
+    legend = (
+        pl.LegendEntry("Re, table", re, marker="o", size=3.0, line=False),
+        pl.LegendEntry("Im, table", im, marker="s", size=3.0, line=False),
+        pl.LegendEntry("Re, RFA", re),
+        pl.LegendEntry("Im, RFA", im),
+    )
+    panels = []
     for i in range(n):
         for j in range(n):
-            ax = axes[i][j]
-            ax.plot(k, exact[:, i, j].real, "o", ms=3, color=MODE_COLOURS[0], label="Re, table")
-            ax.plot(k, exact[:, i, j].imag, "s", ms=3, color=MODE_COLOURS[1], label="Im, table")
-            ax.plot(fine, fit[:, i, j].real, "-", lw=1, color=MODE_COLOURS[0], label="Re, RFA")
-            ax.plot(fine, fit[:, i, j].imag, "-", lw=1, color=MODE_COLOURS[1], label="Im, RFA")
             error = float(rfa.fit_error[i, j])  # RMS relative: ‖fit − Q‖₂/‖Q‖₂
-            ax.set_title(f"Q[{rows[i]}, {cols[j]}]  (error {error:.1e})", fontsize=8)
-            ax.set_ylabel(f"Q {rows[i]}/{cols[j]}", fontsize=8)
-            if i == n - 1:
-                ax.set_xlabel("k = ωb/V")
-    axes[0][0].legend(fontsize=8)
+            series = (
+                pl.Series(k, exact[:, i, j].real, re, marker="o", size=3.0, line=False,
+                          label="Re, table"),
+                pl.Series(k, exact[:, i, j].imag, im, marker="s", size=3.0, line=False,
+                          label="Im, table"),
+                pl.Series(fine, fit[:, i, j].real, re, label="Re, RFA"),
+                pl.Series(fine, fit[:, i, j].imag, im, label="Im, RFA"),
+            )  # fmt: skip
+            bottom = i == n - 1
+            panels.append(
+                pl.Panel(
+                    series,
+                    pl.Axis("k = ωb/V" if bottom else "", ticks=bottom),
+                    pl.Axis(f"Q {rows[i]}/{cols[j]}"),
+                    title=f"Q[{rows[i]}, {cols[j]}]  (error {error:.1e})",
+                    title_size=8.0,
+                )
+            )
     mach = results.open_loop.locus_mach
-    fig.suptitle(
+    title = (
         f"{rfa.kind} approximation ({len(rfa.lags)} lags, {rfa.n_lag_states} aerodynamic "
         "states) against the tabulated aerodynamics"
         + (f" (M = {mach:.3f})" if _mach_dependent(results) else "")
     )
-    fig.tight_layout()
+    plot = pl.Plot(
+        tuple(panels), rows=n, cols=n, width=648.0, height=72.0 * (2.3 * n + 0.6),
+        title=title, font_size=8.0, legend=pl.Legend(entries=legend, columns=4),
+    )  # fmt: skip
     return Figure(
         "rfa-fit",
         "RFA fit per element",
@@ -314,6 +365,5 @@ def rfa_fit(results: Results) -> Figure:
         "markers are the tabulated values the fit was made to, lines the rational "
         "approximation (the case's: Roger or minimum-state); the error is each element's "
         "relative RMS error ‖fit − Q‖₂/‖Q‖₂ on the fit grid.",
-        fig,
-        crop=False,  # tight_layout keeps it inside its canvas
+        plot=plot,
     )

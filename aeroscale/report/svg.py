@@ -95,7 +95,8 @@ def _text(
     n = len(lines)
     shift = {"baseline": 0.0, "top": 0.8, "middle": 0.35 - 0.5 * LINE * (n - 1)}[valign]
     if valign == "baseline":
-        shift = -LINE * (n - 1)
+        # the last line on the baseline; a rotated label places its lines itself
+        shift = 0.0 if rotate else -LINE * (n - 1)
     attrs = f'font-size="{_num(size)}"'
     if fill != "#000000":
         attrs += f' fill="{colour(fill)}"'
@@ -289,6 +290,13 @@ def _legend_size(entries: Sequence[pl.LegendEntry], legend: pl.Legend) -> tuple[
     return width, height
 
 
+def _right_axis(panel: pl.Panel, ticks: list[tuple[float, str]], font: float) -> float:
+    """The width the secondary y axis takes right of the axes (ticks, labels, its label)."""
+    if not panel.y.secondary:
+        return 0.0
+    return TICK + GAP + _tick_chars(ticks) * CHAR_WIDTH * 0.9 * font + GAP + LINE * font
+
+
 def _margins(panel: pl.Panel, ticks: dict[str, list[tuple[float, str]]], font: float) -> _Margins:
     tick_font = 0.9 * font
     left = GAP + TICK + GAP
@@ -301,14 +309,12 @@ def _margins(panel: pl.Panel, ticks: dict[str, list[tuple[float, str]]], font: f
     bottom += _lines(panel.x.label) * LINE * font + GAP
     top = GAP + (_lines(panel.title) * LINE * panel.title_size + GAP if panel.title else 0.0)
     if panel.x.secondary:
-        top += TICK + GAP + LINE * tick_font + LINE * font
-    right = 0.8 * font
-    if panel.y.secondary:
-        right = GAP + TICK + _tick_chars(ticks["right"]) * CHAR_WIDTH * tick_font + GAP
-        right += LINE * font + GAP
+        top += TICK + GAP + LINE * tick_font + LINE * font + GAP
+    right = _right_axis(panel, ticks["right"], font)
     if panel.legend is not None and panel.legend.place == "outside right":
         entries = pl.legend_entries(panel, panel.legend)
-        right += _legend_size(entries, panel.legend)[0] + 2 * GAP
+        right += 2 * GAP + _legend_size(entries, panel.legend)[0]
+    right = max(right + GAP, 0.8 * font)
     return _Margins(left, right, top, bottom)
 
 
@@ -524,7 +530,6 @@ def _panel(
             out.append(_text(left_text, py, label, tick_font, anchor="end", valign="middle"))
     for px, label in tops:
         out.append(_text(px, y0 - TICK - GAP, label, tick_font, anchor="middle"))
-    right_chars = _tick_chars(ticks["right"])
     for py, label in rights:
         out.append(_text(x1 + TICK + GAP, py, label, tick_font, valign="middle"))
     if panel.x.label:
@@ -532,23 +537,20 @@ def _panel(
         out.append(_text(0.5 * (x0 + x1), y, panel.x.label, font, anchor="middle", valign="top"))
     if panel.y.label:
         chars = _tick_chars(ticks["y"]) if panel.y.ticks else 0
-        x = left_text - chars * CHAR_WIDTH * tick_font - GAP
+        x = left_text - chars * CHAR_WIDTH * tick_font - GAP - 0.2 * font
         x -= (_lines(panel.y.label) - 1) * LINE * font
         out.append(_text(x, 0.5 * (y0 + y1), panel.y.label, font, anchor="middle", rotate=True))
     top = y0 - GAP
     if panel.x.secondary:
         top = y0 - TICK - GAP - LINE * tick_font
         out.append(_text(0.5 * (x0 + x1), top, panel.x.secondary, font, anchor="middle"))
-        top -= LINE * font
+        top -= LINE * font + GAP
     if panel.title:
         out.append(_text(0.5 * (x0 + x1), top, panel.title, panel.title_size, anchor="middle"))
     if panel.y.secondary:
-        x = x1 + TICK + GAP + right_chars * CHAR_WIDTH * tick_font + GAP + font
-        mid = 0.5 * (y0 + y1)
-        out.append(
-            f'<text x="{_num(x)}" y="{_num(mid)}" font-size="{_num(font)}" text-anchor="middle" '
-            f'transform="rotate(90 {_num(x)} {_num(mid)})">{escape(panel.y.secondary)}</text>'
-        )
+        # rotated a quarter turn as the left label: the glyphs lie left of the baseline
+        x = x1 + _right_axis(panel, ticks["right"], font) - 0.2 * font
+        out.append(_text(x, 0.5 * (y0 + y1), panel.y.secondary, font, anchor="middle", rotate=True))
     for note in panel.notes:
         out += _note(frame, note)
     if panel.legend is not None:
@@ -556,8 +558,8 @@ def _panel(
         if entries:
             width, height = _legend_size(entries, panel.legend)
             lx, ly = _legend_corner(frame, width, height, panel.legend.place)
-            if panel.legend.place == "outside right" and panel.y.secondary:
-                lx += x - x1 + font
+            if panel.legend.place == "outside right":
+                lx += _right_axis(panel, ticks["right"], font)
             out += _legend(lx, ly, entries, panel.legend)
     return out
 

@@ -8,7 +8,6 @@ the discrete process-noise covariance Q_d of a white noise of intensity V₁ (Va
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import NDArray
 
 from aeroscale.contracts import ComplexArray, DiscretePlant, FloatArray, LinearLaw, Plant
@@ -50,6 +49,8 @@ def zoh(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArray
     aug = np.zeros((n + m, n + m))
     aug[:n, :n] = a
     aug[:n, n:] = b
+    import scipy.linalg  # lazy: a stored run's report imports the time-loop types only
+
     e = scipy.linalg.expm(aug * dt)
     return e[:n, :n].copy(), e[:n, n:].copy()
 

@@ -39,7 +39,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 
 from aeroscale.contracts import FloatArray, LinearLaw
 
@@ -237,6 +236,8 @@ def phase_crossovers(loop: Loop) -> list[float]:
     pencil_e = np.zeros((size, size))
     pencil_e[: 2 * n, : 2 * n] = np.eye(2 * n)
     with np.errstate(divide="ignore", invalid="ignore"):
+        import scipy.linalg  # lazy: a stored run's report reads LoopResponse, solves nothing
+
         zeros = scipy.linalg.eigvals(pencil_a, pencil_e)
     candidates = [w for w in _imaginary(zeros) if w > 0.0]
     out = []

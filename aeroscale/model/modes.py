@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import NDArray
 
 from aeroscale.contracts import DOF_NAMES
@@ -57,7 +56,13 @@ def in_vacuo_modes(section: TypicalSection) -> tuple[NDArray[np.float64], tuple[
     Two modes dominated by the same DOF keep distinct names (``"pitch"``, ``"pitch 2"``).
     """
     mass, stiffness = section.mass_matrix(), section.stiffness_matrix()
-    squares, vectors = scipy.linalg.eigh(stiffness, mass)
+    # K v = ω² M v through M = L Lᵀ with NumPy (vectors M-orthonormal, as scipy.linalg.eigh
+    # gives them): the report names modes from a stored run, and importing scipy.linalg for
+    # a 3 × 3 problem would cost it 0.2–0.3 s of start-up (docs/report.md, "Cost")
+    lower = np.linalg.cholesky(mass)
+    inverse = np.linalg.inv(lower)
+    squares, unit = np.linalg.eigh(inverse @ stiffness @ inverse.T)
+    vectors = inverse.T @ unit
     frequencies = np.sqrt(np.maximum(squares, 0.0))
     names: list[str] = []
     for i in range(len(frequencies)):

@@ -21,7 +21,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import NDArray
 
 from aeroscale.model import pk, root_loci
@@ -339,6 +338,8 @@ def divergence(
     speeds : tuple
         The interval searched.
     """
+    import scipy.linalg  # lazy: a stored run's report uses the result types only
+
     stiffness = section.stiffness_matrix()
     values, vectors = scipy.linalg.eig(stiffness, np.asarray(steady_loads, dtype=float))
     found = []
@@ -407,6 +408,8 @@ class LoadsInterpolant:
         banded[2, 0], banded[1, 1], banded[0, 2] = h[1], -(h[0] + h[1]), h[0]  # A[0, :3]
         banded[4, m - 3], banded[3, m - 2] = h[-1], -(h[-2] + h[-1])  # A[m − 1, m − 3 : m − 1]
         banded[2, m - 1] = h[-2]  # A[m − 1, m − 1]
+        import scipy.linalg  # lazy, as above
+
         self._second = scipy.linalg.solve_banded((2, 2), banded, rhs, check_finite=False)
         self._h = h
         self._values = y

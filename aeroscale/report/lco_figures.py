@@ -38,7 +38,8 @@ def lco_diagram(results: Results) -> Figure | None:
         return None
     band = lco.get("lco_band") or 0.0
     panels = []
-    for p, dof in enumerate(dofs):
+    entries: dict[str, pl.LegendEntry] = {}  # every branch drawn, once, under the title
+    for dof in dofs:
         series = []
         for branch, (marker, colour) in BRANCH_STYLES.items():
             points = [r for r in rows if r.get("branch") == branch]
@@ -49,11 +50,11 @@ def lco_diagram(results: Results) -> Figure | None:
             filled = np.array([r.get("stable") is not False for r in points])
             if branch == "continuation":
                 series.append(pl.Series(x, y, colour, 1.2))
-            series.append(pl.Series(x[filled], y[filled], colour, marker=marker, size=6.0,
+            series.append(pl.Series(x[filled], y[filled], colour, marker=marker, size=5.5,
                                     line=False, label=branch))  # fmt: skip
             if not filled.all():
                 series.append(pl.Series(x[~filled], y[~filled], colour, marker=marker,
-                                        size=6.0, hollow=True, line=False,
+                                        size=5.5, hollow=True, line=False,
                                         label=f"{branch} (unstable)"))  # fmt: skip
         # Scaled to the periodic LCOs: a motion still growing at the end of its run (at the
         # flutter speed itself, neutral) would flatten them; it is drawn at the top edge.
@@ -70,9 +71,10 @@ def lco_diagram(results: Results) -> Figure | None:
                                         size=6.5, line=False, clip=False,
                                         label="beyond the axis"))  # fmt: skip
         rule = pl.Rule(1.0, "x", FLUTTER_COLOUR, 0.8, "dot", "linear flutter")
-        legend = pl.Legend("upper left", size=7.5) if p == len(dofs) - 1 else None
-        panels.append(pl.Panel(tuple(series), pl.Axis("V / V_F"), y_axis, title=dof,
-                               rules=(rule,), legend=legend))  # fmt: skip
+        panel = pl.Panel(tuple(series), pl.Axis("V / V_F"), y_axis, title=dof, rules=(rule,))
+        panels.append(panel)
+        for entry in pl.legend_entries(panel, pl.Legend()):
+            entries.setdefault(entry.label, entry)
     onset, stable = lco.get("lco_onset_ratio"), lco.get("lco_stable_onset_ratio")
     title = (
         "LCO bifurcation diagram: onset from the start "
@@ -81,7 +83,8 @@ def lco_diagram(results: Results) -> Figure | None:
         + ("—" if stable is None else f"{stable:.3f} V_F")
     )
     plot = pl.Plot(tuple(panels), rows=1, cols=len(dofs), width=288.0 * len(dofs),
-                   height=288.0, title=title)  # fmt: skip
+                   height=300.0, title=title,
+                   legend=pl.Legend(entries=tuple(entries.values()), columns=4))  # fmt: skip
     return Figure(
         "lco-bifurcation",
         "LCO bifurcation diagram",

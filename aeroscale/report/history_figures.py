@@ -37,18 +37,30 @@ def envelope(time: Any, values: Any, buckets: int = ENVELOPE_BUCKETS) -> tuple[A
     """The samples to draw: each bucket's minimum and maximum in time order (peaks kept).
 
     A 5000-sample history drawn at figure width shows no more than this; the SVG is four
-    times smaller and renders faster. Short histories are returned whole.
+    times smaller and renders faster. Short histories are returned whole. The first
+    minimum and first maximum of each bucket are kept (as ``np.argmin``/``np.argmax``
+    choose), found for all buckets at once with ``reduceat``.
     """
     time, values = np.asarray(time), np.asarray(values)
     if time.size <= 2 * buckets:
         return time, values
     edges = np.linspace(0, time.size, buckets + 1).astype(int)
-    keep = []
-    for start, stop in itertools.pairwise(edges):
-        chunk = values[start:stop]
-        pair = sorted((start + int(np.argmin(chunk)), start + int(np.argmax(chunk))))
-        keep += pair
-    index = np.unique(np.asarray([0, *keep, time.size - 1]))
+    starts = edges[:-1]
+    if not np.isfinite(values).all():  # argmin's choice of a NaN, bucket by bucket
+        keep = []
+        for start, stop in itertools.pairwise(edges):
+            chunk = values[start:stop]
+            keep += [start + int(np.argmin(chunk)), start + int(np.argmax(chunk))]
+        index = np.unique(np.asarray([0, *keep, time.size - 1]))
+        return time[index], values[index]
+    bucket = np.repeat(np.arange(buckets), np.diff(edges))
+    position = np.arange(time.size)
+    past = time.size  # larger than every index: not a candidate
+    low = np.minimum.reduceat(values, starts)[bucket]
+    high = np.maximum.reduceat(values, starts)[bucket]
+    first_low = np.minimum.reduceat(np.where(values == low, position, past), starts)
+    first_high = np.minimum.reduceat(np.where(values == high, position, past), starts)
+    index = np.unique(np.concatenate([[0, time.size - 1], first_low, first_high]))
     return time[index], values[index]
 
 

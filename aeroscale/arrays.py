@@ -71,6 +71,9 @@ MAX_ROWS = 50_000_000
 #: The largest ``arrays.parquet`` read back: the 2 GiB of time histories a case may hold
 #: (docs/case-files.md, resource limits).
 MAX_BYTES = 2 * 2**30
+#: The columns a time-history row uses (docs/arrays.md); ``read_arrays(lean=True)`` reads
+#: only these for the rows from the metadata's ``history_from`` on.
+HISTORY_COLUMNS = ("table", "series", "run", "quantity", "row", "time", "value")
 
 
 # -- writing ---------------------------------------------------------------------------------
@@ -101,9 +104,12 @@ Add = Callable[..., None]
 def arrays_table(results: Any) -> Rows:
     """The file's rows for one run (see docs/arrays.md), without pyarrow."""
     chunks: list[tuple[int, dict[str, Any]]] = []
+    histories: list[tuple[int, dict[str, Any]]] = []
 
     def add(n: int, **columns: Any) -> None:
-        chunks.append((n, columns))
+        # the time histories after every other family: a reader that needs only their
+        # values skips the other columns of those rows (:data:`HISTORY_COLUMNS`)
+        (histories if columns.get("table") == "history" else chunks).append((n, columns))
 
     _locus_rows(add, results)
     _critical_rows(add, results.open_loop)
@@ -128,7 +134,7 @@ def arrays_table(results: Any) -> Rows:
             value=float(response.speed_ratio),
         )
     _lco_rows(add, results)
-    return _concatenate(chunks)
+    return _concatenate(chunks + histories)
 
 
 def _lco_rows(add: Add, results: Any) -> None:
@@ -402,9 +408,23 @@ def write_arrays(path: Path, results: Any) -> None:
         "searched_speeds": list(ol.speeds),
         "structural_modes": list(_structural(results)),
     }
+    table_codes = rows.values["table"]
+    labels = rows.labels["table"]
+    history = (
+        np.flatnonzero(table_codes == labels.index("history"))
+        if "history" in labels
+        else np.empty(0, dtype=np.intp)
+    )
+    first = int(history[0]) if history.size else rows.size
+    meta["history_from"] = first
     schema = pa.schema([pa.field(n, a.type) for n, a in zip(COLUMNS, arrays, strict=True)])
     schema = schema.with_metadata({METADATA_KEY: json.dumps(meta).encode()})
-    pq.write_table(pa.Table.from_arrays(arrays, schema=schema), path, compression="zstd")
+    table = pa.Table.from_arrays(arrays, schema=schema)
+    # the histories start a row group, so that a reader can take their columns alone
+    with pq.ParquetWriter(path, schema, compression="zstd") as writer:
+        for part in (table.slice(0, first), table.slice(first)):
+            if part.num_rows:
+                writer.write_table(part)
 
 
 def _structural(results: Any) -> tuple[str, ...]:
@@ -466,8 +486,15 @@ class StoredArrays:
         )
 
 
-def read_arrays(path: Path) -> StoredArrays:
+def read_arrays(path: Path, lean: bool = False) -> StoredArrays:
     """Read and check ``arrays.parquet`` (untrusted input).
+
+    ``lean``: for a file whose time histories start a row group (the metadata's
+    ``history_from``, written since that key was added), read only
+    :data:`HISTORY_COLUMNS` of the history rows; every other column is then only
+    ``history_from`` rows long (the rows before the histories), which is all that a
+    reader of those families indexes. The report reads so: about a third of the cells,
+    and of the peak memory.
 
     Raises
     ------
@@ -493,56 +520,114 @@ def read_arrays(path: Path) -> StoredArrays:
         handle = pq.ParquetFile(path, memory_map=True)
         if handle.metadata.num_rows > MAX_ROWS:
             raise fail(f"{handle.metadata.num_rows} rows, more than the {MAX_ROWS} accepted")
-        table = handle.read(use_threads=False)
+        meta = _metadata(handle.schema_arrow.metadata)
+        if meta is None:
+            raise fail("no aeroscale metadata")
+        if meta.get("schema") not in READABLE:
+            raise fail(f"layout {meta.get('schema')!r}, not {SCHEMA!r}")
+        split = _history_group(handle, meta) if lean else None
+        if split is None:
+            tables = [handle.read(use_threads=False)]
+        else:
+            groups = range(handle.metadata.num_row_groups)
+            tables = [
+                handle.read_row_groups(list(groups[:split]), use_threads=False),
+                handle.read_row_groups(
+                    list(groups[split:]), columns=list(HISTORY_COLUMNS), use_threads=False
+                ),
+            ]
     except ArraysError:
         raise
     except OSError as exc:
         raise fail(f"cannot be read: {exc.strerror or exc}") from exc
     except (pa.ArrowException, ValueError) as exc:
         raise fail(f"not a readable Parquet file ({str(exc).splitlines()[0][:200]})") from exc
-    raw = (table.schema.metadata or {}).get(METADATA_KEY)
-    try:
-        meta = json.loads(raw.decode("utf-8")) if raw is not None else None
-    except (UnicodeDecodeError, ValueError):
-        meta = None
-    if not isinstance(meta, dict):
-        raise fail("no aeroscale metadata")
-    if meta.get("schema") not in READABLE:
-        raise fail(f"layout {meta.get('schema')!r}, not {SCHEMA!r}")
     columns: dict[str, np.ndarray] = {}
     codes_of: dict[str, np.ndarray] = {}
     labels_of: dict[str, np.ndarray] = {}
     for name, kind in COLUMNS.items():
-        if name not in table.schema.names:
-            raise fail(f"no column {name!r}")
-        column = table.column(name).combine_chunks()
+        parts = []
+        for table in tables:
+            if name not in table.schema.names:
+                if table is tables[0]:
+                    raise fail(f"no column {name!r}")
+                continue
+            parts.append(_column(table.column(name).combine_chunks(), name, kind, fail))
         if kind == "string":
-            if pa.types.is_string(column.type):
-                column = column.dictionary_encode()
-            if not (
-                pa.types.is_dictionary(column.type) and pa.types.is_string(column.type.value_type)
-            ):
-                raise fail(f"column {name!r} is {column.type}, not string")
-            codes = _integers(column.indices)
-            labels = np.asarray([*column.dictionary.to_pylist(), None], dtype=object)
-            if codes.size and (codes.min() < -1 or codes.max() >= labels.size - 1):
-                raise fail(f"column {name!r} has dictionary codes out of range")
-            codes_of[name] = codes
-            labels_of[name] = labels
-            continue
-        expected = {"int32": pa.int32(), "double": pa.float64()}[kind]
-        if column.type != expected:
-            raise fail(f"column {name!r} is {column.type}, not {expected}")
-        if kind == "int32":
-            columns[name] = _integers(column)
-        else:  # nulls become NaN
-            columns[name] = np.asarray(column.to_numpy(zero_copy_only=False), dtype=float)
+            codes_of[name], labels_of[name] = _join_codes(parts)
+        else:
+            columns[name] = parts[0] if len(parts) == 1 else np.concatenate(parts)
     names = {labels_of["table"][code] for code in np.unique(codes_of["table"]).tolist()}
     if not names <= set(FAMILIES):
         raise fail(f"unknown table(s) {sorted(str(n) for n in names - set(FAMILIES))}")
+    if split is not None:
+        history = labels_of["table"][codes_of["table"][int(meta["history_from"]) :]]
+        if np.any(history != "history"):
+            raise fail("rows other than time histories after 'history_from'")
     return StoredArrays(
         path, meta, columns, codes_of, labels_of, _group(columns, codes_of, labels_of)
     )
+
+
+def _metadata(raw: Any) -> dict[str, Any] | None:
+    value = (raw or {}).get(METADATA_KEY)
+    try:
+        meta = json.loads(value.decode("utf-8")) if value is not None else None
+    except (UnicodeDecodeError, ValueError):
+        meta = None
+    return meta if isinstance(meta, dict) else None
+
+
+def _history_group(handle: Any, meta: dict[str, Any]) -> int | None:
+    """The index of the row group at which the histories start (``history_from``), or
+    ``None`` when the file has none there (an older file, or nothing after it)."""
+    first = meta.get("history_from")
+    if not isinstance(first, int) or isinstance(first, bool):
+        return None
+    start = 0
+    for group in range(handle.metadata.num_row_groups):
+        if start == first:
+            return group
+        start += handle.metadata.row_group(group).num_rows
+    return None
+
+
+def _column(column: Any, name: str, kind: str, fail: Callable[[str], ArraysError]) -> Any:
+    """One column as NumPy: a string column as ``(codes, labels)``, checked."""
+    import pyarrow as pa
+
+    if kind == "string":
+        if pa.types.is_string(column.type):
+            column = column.dictionary_encode()
+        if not (pa.types.is_dictionary(column.type) and pa.types.is_string(column.type.value_type)):
+            raise fail(f"column {name!r} is {column.type}, not string")
+        codes = _integers(column.indices)
+        labels = np.asarray([*column.dictionary.to_pylist(), None], dtype=object)
+        if codes.size and (codes.min() < -1 or codes.max() >= labels.size - 1):
+            raise fail(f"column {name!r} has dictionary codes out of range")
+        return codes, labels
+    expected = {"int32": pa.int32(), "double": pa.float64()}[kind]
+    if column.type != expected:
+        raise fail(f"column {name!r} is {column.type}, not {expected}")
+    if kind == "int32":
+        return _integers(column)
+    return np.asarray(column.to_numpy(zero_copy_only=False), dtype=float)  # null → NaN
+
+
+def _join_codes(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """The codes of a string column read in parts, into one list of labels (``None`` last)."""
+    if len(parts) == 1:
+        return parts[0]
+    labels = [label for label in parts[0][1][:-1]]
+    for _, more in parts[1:]:
+        labels += [label for label in more[:-1] if label not in labels]
+    joined = np.asarray([*labels, None], dtype=object)
+    out = []
+    for codes, own in parts:
+        # own code → joined code; a null (−1) stays −1 (the last label, None)
+        lookup = np.asarray([labels.index(label) for label in own[:-1]] + [-1], dtype=np.int64)
+        out.append(lookup[codes])
+    return np.concatenate(out), joined
 
 
 def _integers(column: Any) -> np.ndarray:

@@ -159,7 +159,7 @@ def stored_results(folder: Path, document: dict[str, Any]) -> Results | None:
         return None
     from aeroscale.arrays import read_arrays, results_from_arrays
 
-    results: Results = results_from_arrays(document, read_arrays(path))
+    results: Results = results_from_arrays(document, read_arrays(path, lean=True))
     return results
 
 

@@ -195,10 +195,14 @@ def test_the_lean_read_gives_the_same_rows(tmp_path):
         return pa.array([value] * n).dictionary_encode()
 
     extra.update(
-        table=strings("history"), series=strings("sim"), quantity=strings("state"),
-        run=pa.array(np.zeros(n, np.int32)), row=pa.array(np.repeat([0, 1], n // 2).astype(np.int32)),
-        time=pa.array(np.tile(np.linspace(0, 1, n // 2), 2)), value=pa.array(np.arange(n, dtype=float)),
-    )  # fmt: skip
+        table=strings("history"),
+        series=strings("sim"),
+        quantity=strings("state"),
+        run=pa.array(np.zeros(n, np.int32)),
+        row=pa.array(np.repeat([0, 1], n // 2).astype(np.int32)),
+        time=pa.array(np.tile(np.linspace(0, 1, n // 2), 2)),
+        value=pa.array(np.arange(n, dtype=float)),
+    )
 
     def write(path: Path, tail: pa.Table) -> None:
         meta = json.loads(head.schema.metadata[arrays.METADATA_KEY])

@@ -68,6 +68,10 @@ CLOSED_LOOP_KALMAN = tuple(name for name in HEAVY if name not in KALMAN_ALLOWED)
 CLOSED_LOOP = tuple(name for name in HEAVY if name != "scipy.optimize")
 #: Writing the Rerun recording imports rerun and its pyarrow; no figures, so no matplotlib.
 RECORDING = tuple(name for name in HEAVY if name not in ("rerun", "pyarrow"))
+#: ``aeroscale report`` of a stored run reads ``arrays.parquet`` (pyarrow) and renders the page
+#: (jinja2); its figures are the project's own SVG (aeroscale/report/svg.py), so neither
+#: matplotlib nor any SciPy solver: no analysis runs.
+REPORT = (*(name for name in HEAVY if name not in ("pyarrow", "jinja2")), "scipy.linalg")
 #: ``aeroscale --help`` imports typer and pluggy, not the numerics or the case model.
 HELP = (*HEAVY, "numpy", "scipy", "pydantic")
 
@@ -187,6 +191,17 @@ def test_recording_imports_rerun_and_nothing_else_heavy(tmp_path):
     modules = imported_by("run", str(INCOMPRESSIBLE), "--json", "-o", str(tmp_path))
     assert over_budget(modules, RECORDING) == []
     assert "rerun" in modules and any(p.suffix == ".rrd" for p in tmp_path.iterdir())
+
+
+def test_report_of_a_stored_run_imports_no_matplotlib_and_no_solver(tmp_path):
+    """The page of a stored closed-loop run with a Kalman simulation (every figure family
+    but the LCO diagram: loci, RFA, margins, Nyquist, time histories, estimates)."""
+    case = closed_loop_case(tmp_path, observer=True)
+    folder, page = tmp_path / "run", tmp_path / "page.html"
+    imported_by("run", str(case), "--no-record", "--arrays", "-o", str(folder))
+    modules = imported_by("report", str(folder), "-o", str(page))
+    assert over_budget(modules, REPORT) == []
+    assert page.read_text().count("<svg") >= 8  # the probe saw the figures drawn
 
 
 def test_help_imports_no_numerics():

@@ -557,7 +557,9 @@ def read_arrays(path: Path, lean: bool = False) -> StoredArrays:
             codes_of[name], labels_of[name] = _join_codes(parts)
         else:
             columns[name] = parts[0] if len(parts) == 1 else np.concatenate(parts)
-    names = {labels_of["table"][code] for code in np.unique(codes_of["table"]).tolist()}
+    # the families present: a count per code (a null, −1, counted as the last label, None)
+    present = np.flatnonzero(np.bincount(codes_of["table"] + 1, minlength=1)) - 1
+    names = {labels_of["table"][code] for code in present.tolist()}
     if not names <= set(FAMILIES):
         raise fail(f"unknown table(s) {sorted(str(n) for n in names - set(FAMILIES))}")
     if split is not None:

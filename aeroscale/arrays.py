@@ -527,36 +527,16 @@ def read_arrays(path: Path, lean: bool = False) -> StoredArrays:
             raise fail(f"layout {meta.get('schema')!r}, not {SCHEMA!r}")
         split = _history_group(handle, meta) if lean else None
         if split is None:
-            tables = [handle.read(use_threads=False)]
+            table = handle.read(use_threads=False)
+            columns, codes_of, labels_of = _whole(table, fail)
         else:
-            groups = range(handle.metadata.num_row_groups)
-            tables = [
-                handle.read_row_groups(list(groups[:split]), use_threads=False),
-                handle.read_row_groups(
-                    list(groups[split:]), columns=list(HISTORY_COLUMNS), use_threads=False
-                ),
-            ]
+            columns, codes_of, labels_of = _in_batches(handle, split, fail)
     except ArraysError:
         raise
     except OSError as exc:
         raise fail(f"cannot be read: {exc.strerror or exc}") from exc
     except (pa.ArrowException, ValueError) as exc:
         raise fail(f"not a readable Parquet file ({str(exc).splitlines()[0][:200]})") from exc
-    columns: dict[str, np.ndarray] = {}
-    codes_of: dict[str, np.ndarray] = {}
-    labels_of: dict[str, np.ndarray] = {}
-    for name, kind in COLUMNS.items():
-        parts = []
-        for table in tables:
-            if name not in table.schema.names:
-                if table is tables[0]:
-                    raise fail(f"no column {name!r}")
-                continue
-            parts.append(_column(table.column(name).combine_chunks(), name, kind, fail))
-        if kind == "string":
-            codes_of[name], labels_of[name] = _join_codes(parts)
-        else:
-            columns[name] = parts[0] if len(parts) == 1 else np.concatenate(parts)
     # the families present: a count per code (a null, −1, counted as the last label, None)
     present = np.flatnonzero(np.bincount(codes_of["table"] + 1, minlength=1)) - 1
     names = {labels_of["table"][code] for code in present.tolist()}
@@ -569,6 +549,80 @@ def read_arrays(path: Path, lean: bool = False) -> StoredArrays:
     return StoredArrays(
         path, meta, columns, codes_of, labels_of, _group(columns, codes_of, labels_of)
     )
+
+
+def _whole(table: Any, fail: Callable[[str], ArraysError]) -> tuple[dict[str, Any], ...]:
+    """Every column of a table read whole, as NumPy (see :class:`StoredArrays`)."""
+    columns: dict[str, np.ndarray] = {}
+    codes_of: dict[str, np.ndarray] = {}
+    labels_of: dict[str, np.ndarray] = {}
+    for name, kind in COLUMNS.items():
+        if name not in table.schema.names:
+            raise fail(f"no column {name!r}")
+        converted = _column(table.column(name).combine_chunks(), name, kind, fail)
+        if kind == "string":
+            codes_of[name], labels_of[name] = converted
+        else:
+            columns[name] = converted
+    return columns, codes_of, labels_of
+
+
+#: Rows decoded at a time by the lean read: its peak memory is the NumPy columns and one batch.
+BATCH_ROWS = 1 << 17
+
+
+def _in_batches(
+    handle: Any, split: int, fail: Callable[[str], ArraysError]
+) -> tuple[dict[str, Any], ...]:
+    """The lean read: every column of the row groups before ``split``, then
+    :data:`HISTORY_COLUMNS` of the others, decoded :data:`BATCH_ROWS` at a time into NumPy
+    columns allocated once (a whole-table read holds the Arrow table and its NumPy copy at
+    once)."""
+    names = handle.schema_arrow.names
+    for name in COLUMNS:
+        if name not in names:
+            raise fail(f"no column {name!r}")
+    sizes = [handle.metadata.row_group(g).num_rows for g in range(handle.metadata.num_row_groups)]
+    head, total = sum(sizes[:split]), sum(sizes)
+    columns: dict[str, np.ndarray] = {}
+    codes_of: dict[str, np.ndarray] = {}
+    labels: dict[str, list[Any]] = {}
+    for name, kind in COLUMNS.items():
+        size = total if name in HISTORY_COLUMNS else head
+        if kind == "string":
+            codes_of[name], labels[name] = np.empty(size, dtype=np.int64), []
+        else:
+            columns[name] = np.empty(size, dtype=np.int64 if kind == "int32" else float)
+    parts = [
+        (list(range(split)), list(COLUMNS), 0, head),
+        (list(range(split, len(sizes))), list(HISTORY_COLUMNS), head, total),
+    ]
+    for groups, wanted, start, end in parts:
+        batches = handle.iter_batches(
+            batch_size=BATCH_ROWS, row_groups=groups, columns=wanted, use_threads=False
+        )
+        for batch in batches:
+            stop = start + batch.num_rows
+            if stop > end:
+                raise fail("more rows than its row groups say")
+            for name in wanted:
+                kind = COLUMNS[name]
+                converted = _column(batch.column(name), name, kind, fail)
+                if kind == "string":
+                    codes, own = converted
+                    known = labels[name]
+                    for label in own[:-1]:
+                        if label not in known:
+                            known.append(label)
+                    lookup = [known.index(label) for label in own[:-1]]
+                    codes_of[name][start:stop] = np.asarray([*lookup, -1], dtype=np.int64)[codes]
+                else:
+                    columns[name][start:stop] = converted
+            start = stop
+        if start != end:
+            raise fail("fewer rows than its row groups say")
+    labels_of = {name: np.asarray([*known, None], dtype=object) for name, known in labels.items()}
+    return columns, codes_of, labels_of
 
 
 def _metadata(raw: Any) -> dict[str, Any] | None:
@@ -614,22 +668,6 @@ def _column(column: Any, name: str, kind: str, fail: Callable[[str], ArraysError
     if kind == "int32":
         return _integers(column)
     return np.asarray(column.to_numpy(zero_copy_only=False), dtype=float)  # null → NaN
-
-
-def _join_codes(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
-    """The codes of a string column read in parts, into one list of labels (``None`` last)."""
-    if len(parts) == 1:
-        return parts[0]
-    labels = [label for label in parts[0][1][:-1]]
-    for _, more in parts[1:]:
-        labels += [label for label in more[:-1] if label not in labels]
-    joined = np.asarray([*labels, None], dtype=object)
-    out = []
-    for codes, own in parts:
-        # own code → joined code; a null (−1) stays −1 (the last label, None)
-        lookup = np.asarray([labels.index(label) for label in own[:-1]] + [-1], dtype=np.int64)
-        out.append(lookup[codes])
-    return np.concatenate(out), joined
 
 
 def _integers(column: Any) -> np.ndarray:

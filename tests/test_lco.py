@@ -257,10 +257,10 @@ def test_a_case_with_lco_runs_it_and_reports_it(tmp_path):
     assert math.degrees(ol["lco"][0]["amplitude"]["flap"]) == pytest.approx(0.757, rel=2e-3)
     figure = lco_diagram(results)
     assert figure is not None and figure.name == "lco-bifurcation"
-    axes = figure.figure.axes
-    assert [ax.get_xlabel() for ax in axes] == ["V / V_F"] * 3
-    assert axes[2].get_ylabel() == "peak flap / band width"
-    figure.close()
+    panels = figure.plot.panels  # the figure as data (aeroscale/report/plot.py)
+    assert [panel.x.label for panel in panels] == ["V / V_F"] * 3
+    assert panels[2].y.label == "peak flap / band width"
+    assert "<svg" in figure.svg()
     pytest.importorskip("rerun")
     from aeroscale_rerun.recorder import RerunRecorder
 

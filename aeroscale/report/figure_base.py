@@ -1,5 +1,6 @@
-"""What every figure of a run shares: the :class:`Figure` object, matplotlib set-up, colours,
-the critical-point annotation and the secondary dimensional axes.
+"""What every figure shares: the :class:`Figure` object, colours, the critical-point
+annotation text, and the matplotlib set-up of the figures still drawn with it (studies,
+similarity checks, designs, and the ``run --figures`` files).
 
 matplotlib is imported inside the functions (it costs about half a second).
 """

@@ -1,4 +1,4 @@
-"""The figures of a run (matplotlib), shared by the HTML report and ``aeroscale run --figures``.
+"""The figures of a run, shared by the HTML report and ``aeroscale run --figures``.
 
 Each builder takes a :class:`~aeroscale.results.Results` and returns a :class:`Figure` (or
 ``None`` when the run has nothing to draw). Conventions, the same in every figure:
@@ -11,7 +11,8 @@ Each builder takes a :class:`~aeroscale.results.Results` and returns a :class:`F
   V̄, V in m/s and knots (EAS and TAS), Mach and, for flutter, the frequency in Hz;
 * nondimensional axes at the bottom/left, dimensional ones at the top/right.
 
-matplotlib is imported inside the builders (it costs about half a second).
+Each figure is data (:mod:`aeroscale.report.plot`), drawn by :mod:`aeroscale.report.svg` on
+the page and by :mod:`aeroscale.report.mpl` into files (docs/report.md).
 
 This module assembles a run's figures (:func:`all_figures`) and re-exports the builders, one
 module per figure family: :mod:`~aeroscale.report.figure_base` (the :class:`Figure` object,

@@ -23,10 +23,6 @@ CORNERS = {
 }
 
 
-def _colour(value: str) -> str:
-    return value
-
-
 def _handle(entry: pl.LegendEntry) -> Any:
     from matplotlib.lines import Line2D
 

@@ -392,11 +392,7 @@ def _legend(
                 f"{_stroke(e.colour, min(e.width, 2.5), e.dash)}/>"
             )
         if e.marker is not None:
-            s = pl.Series(
-                np.array([0.0]), np.array([0.0]), e.colour, e.width, e.dash, e.marker,
-                min(e.size, 10.0), e.hollow, False,
-            )  # fmt: skip
-            d = marker_data(np.array([ex + 9.0]), np.array([ey]), e.marker, s.size)
+            d = marker_data(np.array([ex + 9.0]), np.array([ey]), e.marker, min(e.size, 10.0))
             c = colour(e.colour)
             paint = (f'fill="none" stroke="{c}" stroke-width="1.5"' if e.marker == "+" else
                      f'fill="#ffffff" stroke="{c}"' if e.hollow else f'fill="{c}"')  # fmt: skip

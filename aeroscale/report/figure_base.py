@@ -1,5 +1,6 @@
-"""What every figure of a run shares: the :class:`Figure` object, matplotlib set-up, colours,
-the critical-point annotation and the secondary dimensional axes.
+"""What every figure shares: the :class:`Figure` object, colours, the critical-point
+annotation text, and the matplotlib set-up of the figures still drawn with it (studies,
+similarity checks, designs, and the ``run --figures`` files).
 
 matplotlib is imported inside the functions (it costs about half a second).
 """
@@ -14,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from aeroscale.model import modes as md
+from aeroscale.report.plot import Marker
 from aeroscale.results import DOF_NAMES, CriticalPoint, Results
 
 #: Matplotlib's tab10: plunge, pitch, flap, then further modes.
@@ -38,21 +40,25 @@ SVG_METADATA = {"Date": None}
 
 @dataclass
 class Figure:
-    """A built figure: ``name`` is a file stem, ``figure`` a matplotlib Figure."""
+    """A built figure: ``name`` is a file stem; ``plot`` the figure as data
+    (:class:`aeroscale.report.plot.Plot`, drawn by :mod:`aeroscale.report.svg` on the page
+    and by :mod:`aeroscale.report.mpl` for files), or ``figure`` a matplotlib Figure (the
+    study, similarity and design figures)."""
 
     name: str
     title: str
     caption: str
-    figure: Any
-    #: Fit the saved canvas to what is drawn (``bbox_inches="tight"``), which costs one more
-    #: drawing pass. A builder whose ``tight_layout`` keeps everything inside the canvas
-    #: passes ``crop=False`` (docs/report.md, "Cost"; tests/test_report.py checks that each
-    #: such figure of a run fits its canvas); a fixed aspect with a legend outside the axes,
-    #: or an axis label longer than its axes, needs the crop.
+    figure: Any = None
+    #: Fit a matplotlib figure's saved canvas to what is drawn (``bbox_inches="tight"``).
     crop: bool = True
+    plot: Any = None
 
     def svg(self) -> str:
         """The figure as an inline ``<svg>`` element (no XML prolog)."""
+        if self.plot is not None:
+            from aeroscale.report import svg
+
+            return svg.render(self.plot, self.name)
         buffer = io.StringIO()
         bbox = "tight" if self.crop else None
         self.figure.savefig(buffer, format="svg", bbox_inches=bbox, metadata=SVG_METADATA)
@@ -60,13 +66,20 @@ class Figure:
         return text[text.index("<svg") :]
 
     def save(self, stem: Path) -> list[Path]:
-        """Write ``stem.png`` and ``stem.svg``; returns both paths."""
+        """Write ``stem.png`` and ``stem.svg`` (matplotlib); returns both paths."""
         paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
-        self.figure.savefig(paths[0], dpi=110, bbox_inches="tight")
-        self.figure.savefig(paths[1], bbox_inches="tight", metadata=SVG_METADATA)
+        figure = self.figure
+        if figure is None:
+            from aeroscale.report import mpl
+
+            figure = self.figure = mpl.figure(self.plot)
+        figure.savefig(paths[0], dpi=110, bbox_inches="tight")
+        figure.savefig(paths[1], bbox_inches="tight", metadata=SVG_METADATA)
         return paths
 
     def close(self) -> None:
+        if self.figure is None:
+            return
         import matplotlib.pyplot as plt
 
         plt.close(self.figure)
@@ -145,22 +158,9 @@ def point_text(results: Results, point: CriticalPoint, label: str) -> str:
     return text
 
 
-def _speed_axis(ax: Any, results: Results, where: str = "top") -> None:
-    """A secondary V axis in m/s."""
-    factor = results.scales.speed(1.0)
-    axis = ax.secondary_xaxis(where, functions=(lambda v: v * factor, lambda v: v / factor))
-    axis.set_xlabel("V, m/s (TAS)")
-
-
-def _frequency_axis(ax: Any, results: Results) -> None:
-    hz = results.scales.pitch_frequency / (2 * math.pi)
-    axis = ax.secondary_yaxis("right", functions=(lambda w: w * hz, lambda f: f / hz))
-    axis.set_ylabel("f, Hz")
-
-
-def _critical_points(results: Results) -> list[tuple[CriticalPoint, str, str, str]]:
+def _critical_points(results: Results) -> list[tuple[CriticalPoint, str, str, Marker]]:
     ol = results.open_loop
-    out = []
+    out: list[tuple[CriticalPoint, str, str, Marker]] = []
     if ol.flutter is not None:
         out.append((ol.flutter, "flutter", FLUTTER_COLOUR, "*"))
     if ol.divergence is not None:

@@ -143,6 +143,9 @@ def _record(results: Results, path: Path) -> None:
     try:
         with recorder_call(recorder):
             recorder.record(results, Path(temporary))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is not what a recording needs
         os.replace(temporary, path)
     finally:
         Path(temporary).unlink(missing_ok=True)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable
-from dataclasses import MISSING, dataclass, fields
+from dataclasses import MISSING, dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -753,7 +753,7 @@ def results_from_arrays(document: dict[str, Any], stored: StoredArrays) -> Any:
         case_name=str(document.get("case") or stored.meta.get("case") or "?"),
         settings={},
         scales=scales,
-        open_loop=_open_loop(document, stored, method, open_locus),
+        open_loop=_open_loop(document, stored, method, open_locus, scales),
         closed_loop=[ClosedLoopPoint.from_row(row) for row in document.get("closed_loop") or []],
         closed_loop_flutter=document.get("closed_loop_flutter"),
         closed_loop_loci=closed,
@@ -793,9 +793,12 @@ def _locus(stored: StoredArrays, series: str, run: int, method: str) -> Any:
     return RootLocus(speeds, lam, method)
 
 
-def _open_loop(document: dict[str, Any], stored: StoredArrays, method: str, locus: Any) -> Any:
+def _open_loop(
+    document: dict[str, Any], stored: StoredArrays, method: str, locus: Any, scales: Any
+) -> Any:
     """The open loop: the stored locus, critical points and RFA (whether a point was matched
-    comes from the results document)."""
+    comes from the results document; the points carry the case's scales and the method, as a
+    live run's do, so the recorder and the SI values work on them)."""
     from aeroscale.contracts import RationalApproximation
     from aeroscale.results import OpenLoop
 
@@ -804,7 +807,11 @@ def _open_loop(document: dict[str, Any], stored: StoredArrays, method: str, locu
     locus_mach = float(meta.get("locus_mach", 0.0))
     written = document.get("open_loop") or {}
     points = {
-        label: _critical(stored, label, written.get(label), locus_mach, mach_dependent)
+        label: replace(
+            _critical(stored, label, written.get(label), locus_mach, mach_dependent),
+            scales=scales,
+            method=method,
+        )
         for label in ("flutter", "divergence")
         if stored.rows("critical", label).size
     }

@@ -69,6 +69,27 @@ def test_arrays_round_trip_exactly(folder):
     )
 
 
+def test_rebuilt_points_carry_the_case_scales_and_record(folder, tmp_path):
+    """A run rebuilt from its folder gives the SI values a live run gives (its points carry
+    the case's scales and method), and the Rerun recorder accepts it: rebuilding a
+    recording from a stored folder needs no rerun."""
+    from aeroscale.api import _record
+
+    run = folder / "run"
+    document = json.loads((run / "results.json").read_text())
+    results = arrays.results_from_arrays(document, arrays.read_arrays(run / "arrays.parquet"))
+    for label in ("flutter", "divergence"):
+        point, written = getattr(results.open_loop, label), document["open_loop"][label]
+        assert point.speed_si == written["speed_si"]  # the same scales, the same arithmetic
+        assert point.method == written["method"]
+    assert (
+        results.open_loop.flutter.frequency_hz == document["open_loop"]["flutter"]["frequency_hz"]
+    )
+    target = tmp_path / "rebuilt.rrd"
+    _record(results, target)
+    assert target.stat().st_size > 0
+
+
 def test_loop_responses_round_trip_exactly(folder, tmp_path):
     """The ``loop`` family (docs/arrays.md) gives back each loop's L(jω̄), its ω̄ grid, speed,
     speed ratio, loop and law bit for bit, in order (the Nyquist plot of a folder report)."""

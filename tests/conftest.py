@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -57,3 +58,47 @@ def run_cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, s
     out, err = capsys.readouterr()
     code = exit_info.value.code
     return (code if isinstance(code, int) else 1), out, err
+
+
+class ShippedRuns:
+    """The shipped cases of ``cases/`` each loaded and run once for the whole session.
+
+    Several modules read the same shipped run (tests/test_cases.py's golden check, the
+    margins, the python-control interchange, the report's typed page): a closed-loop case
+    costs 3–6 s of CPU, so each is run by the first test that asks and shared by the rest.
+    Only unmodified shipped files belong here (a case a test writes or modifies is run by
+    that test). ``document`` hands each caller its own deep copy of the results document, so
+    a test that edits its document cannot change another test's."""
+
+    def __init__(self) -> None:
+        self._runs: dict[Path, tuple[Any, Any, dict[str, Any]]] = {}
+
+    def _get(self, path: Path) -> tuple[Any, Any, dict[str, Any]]:
+        from aeroscale.case.load import load_case
+        from aeroscale.engine import run
+
+        path = Path(path).resolve()
+        if not path.is_relative_to(CASES):
+            raise ValueError(f"{path} is not a shipped case under {CASES}")
+        if path not in self._runs:
+            case = load_case(path)
+            results = run(case)
+            self._runs[path] = case, results, results.to_json()
+        return self._runs[path]
+
+    def results(self, path: Path) -> tuple[Any, Any]:
+        """(case, typed results) of the shipped case at ``path``; shared: do not mutate."""
+        case, results, _ = self._get(path)
+        return case, results
+
+    def document(self, path: Path) -> tuple[Any, dict[str, Any]]:
+        """(case, results document) of the shipped case at ``path``; the document is a copy."""
+        import copy
+
+        case, _, document = self._get(path)
+        return case, copy.deepcopy(document)
+
+
+@pytest.fixture(scope="session")
+def shipped() -> ShippedRuns:
+    return ShippedRuns()

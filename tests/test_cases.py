@@ -9,7 +9,6 @@ from typing import Any
 import pytest
 
 from aeroscale.case.load import load_case
-from aeroscale.case.model import Case
 from aeroscale.engine import run
 from tests._golden import Context, differences, golden_path
 from tests.conftest import CASES
@@ -40,17 +39,10 @@ def _case_params(paths: list[Path]) -> list[Any]:
 
 
 @pytest.fixture(scope="module")
-def run_case():
-    """``path → (case, results document)``, each case run once for this module's tests."""
-    documents: dict[Path, tuple[Case, dict[str, Any]]] = {}
-
-    def of(path: Path) -> tuple[Case, dict[str, Any]]:
-        if path not in documents:
-            case = load_case(path)
-            documents[path] = case, run(case).to_json()
-        return documents[path]
-
-    return of
+def run_case(shipped):
+    """``path → (case, results document)``, each case run once for the session's tests
+    (tests/conftest.py ShippedRuns: other modules read the same shipped runs)."""
+    return shipped.document
 
 
 def test_there_are_cases():

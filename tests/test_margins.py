@@ -13,7 +13,6 @@ import pytest
 from aeroscale.analysis import interchange as ic
 from aeroscale.case.load import load_case
 from aeroscale.case.modifier import parse_modifier
-from aeroscale.engine import run
 from aeroscale.model import margins as mg
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -24,13 +23,14 @@ LOWER_LQR_DB = 20.0 * math.log10(0.5)
 
 
 @pytest.fixture(scope="module")
-def case():
-    return load_case(CONTROL)
+def case(shipped):
+    return shipped.document(CONTROL)[0]
 
 
 @pytest.fixture(scope="module")
-def document(case):
-    return run(case).to_json()
+def document(shipped):
+    """The shipped case's results document (run once a session: tests/conftest.py)."""
+    return shipped.document(CONTROL)[1]
 
 
 def _entries(row, law):

@@ -8,9 +8,8 @@ from pathlib import Path
 
 import pytest
 
-import aeroscale
 from aeroscale.toml_writer import dumps
-from tests.conftest import ROOT
+from tests.conftest import ROOT, ShippedRuns
 
 # aeroscale.report's modules are imported in the tests: imported here, at collection, they
 # would stand for the function aeroscale.report in tests/test_api.py's identity check
@@ -23,13 +22,13 @@ CASES = [
 
 @pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)
 def test_the_page_of_typed_results_is_the_page_of_the_document(
-    path: Path, monkeypatch: pytest.MonkeyPatch
+    path: Path, monkeypatch: pytest.MonkeyPatch, shipped: ShippedRuns
 ) -> None:
     from aeroscale.report import figures as fg
     from aeroscale.report.html import render_run
     from aeroscale.report.load_folder import RunInput
 
-    results = aeroscale.run(aeroscale.load(path))
+    _, results = shipped.results(path)  # aeroscale.run(aeroscale.load(path)), once a session
     document = results.to_json()
     text = dumps(results.settings)
     # the figures are the figure modules' (drawn from Results in both paths): left out here
@@ -41,14 +40,16 @@ def test_the_page_of_typed_results_is_the_page_of_the_document(
     assert bool(results.closed_loop) == ("Stability margins at each speed ratio" in typed)
 
 
-def test_the_page_shows_the_typed_values(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_page_shows_the_typed_values(
+    monkeypatch: pytest.MonkeyPatch, shipped: ShippedRuns
+) -> None:
     import dataclasses
 
     from aeroscale.report import figures as fg
     from aeroscale.report.html import render_run
     from aeroscale.report.load_folder import RunInput
 
-    results = aeroscale.run(aeroscale.load(CASES[1]))
+    _, results = shipped.results(CASES[1])  # aeroscale.run(aeroscale.load(...)), once a session
     monkeypatch.setattr(fg, "all_figures", lambda results, crossings: [])
     # a typed value that the document does not hold: the page shows the typed one
     first = dataclasses.replace(results.closed_loop[0], speed_ratio=0.123456)

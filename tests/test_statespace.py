@@ -34,9 +34,9 @@ def _case_text(file: str = "k.npz") -> str:
 
 
 @pytest.fixture(scope="module")
-def lqr():
-    case = load_case(LQR_CASE)
-    return case, run(case).to_json()
+def lqr(shipped):
+    """(case, results document) of the shipped lqr case (run once a session: conftest)."""
+    return shipped.document(LQR_CASE)
 
 
 @pytest.fixture(scope="module")
@@ -133,12 +133,12 @@ OBSERVER_CASE = ROOT / "cases" / "presente2001" / "full_scale_control.toml"
 
 
 @pytest.fixture(scope="module")
-def lqg():
+def lqg(shipped):
     """aeroscale's lqr + kalman at V̄_F (where both are designed: no design speeds), as the
     continuous LQG compensator x̂' = (A − B K − L C) x̂ + L y, v = K x̂ (u = −v) that
     aeroscale's observer loop is (aeroscale.model.margins: the continuous observer the linear
     analyses take), with its inputs named after the measured states."""
-    case = load_case(OBSERVER_CASE)
+    case, document = shipped.document(OBSERVER_CASE)  # run once a session (conftest)
     setting = ic._setting(case)
     plant = ic.plant(case, speed_ratio=1.0)
     parts = ic.loop_parts(
@@ -152,7 +152,7 @@ def lqg():
         plant.a - plant.b_u @ k - l_gain @ plant.c, l_gain, k, np.zeros((1, plant.n_outputs)),
         inputs=[signal_name(n) for n in plant.output_names], outputs=["flap:hinge_moment"],
     )  # fmt: skip
-    return case, run(case).to_json(), plant, k, l_gain, compensator
+    return case, document, plant, k, l_gain, compensator
 
 
 def _dynamic_case(tmp_path: Path, system, *, extra: str = "", value: str = "10 deg/s") -> Path:

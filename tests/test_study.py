@@ -382,19 +382,33 @@ def test_an_interrupted_sweep_keeps_its_finished_rows(tmp_path, capsys, monkeypa
 # --- executors -------------------------------------------------------------------------------
 
 
-def test_local_pool_table_equals_in_process_table(tmp_path, capsys):
-    vary = ["--vary", "section.mass_ratio=10:40:4", "--vary", "section.damping_ratio=0,0.01"]
-    assert _cli(_sweep(tmp_path / "one", *vary), capsys)[0] == 0
-    argv = _sweep(tmp_path / "pool", *vary)
+#: A 2 × 2 grid: two variants for each of the pool's two workers, and for the cluster's two
+#: threads, is what distributing rows exercises (the table's order, each row once); a larger
+#: grid only repeats the same runs.
+GRID = ["--vary", "section.mass_ratio=10:40:2", "--vary", "section.damping_ratio=0,0.01"]
+
+
+@pytest.fixture(scope="module")
+def in_process_table(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, str]]:
+    """GRID's table swept in process (``-j 1``), once for the executors compared with it."""
+    folder = tmp_path_factory.mktemp("in-process") / "one"
+    with pytest.raises(SystemExit) as exit_info:
+        main(_sweep(folder, *GRID))
+    assert exit_info.value.code == 0
+    return _rows(folder)
+
+
+def test_local_pool_table_equals_in_process_table(tmp_path, capsys, in_process_table):
+    argv = _sweep(tmp_path / "pool", *GRID)
     argv[argv.index("-j") + 1] = "2"
     assert _cli(argv, capsys)[0] == 0
-    assert _rows(tmp_path / "pool") == _rows(tmp_path / "one")
+    assert len(in_process_table) == 4
+    assert _rows(tmp_path / "pool") == in_process_table
 
 
-def test_dask_cluster_table_equals_local_table(tmp_path, capsys):
+def test_dask_cluster_table_equals_local_table(tmp_path, capsys, in_process_table):
     distributed = pytest.importorskip("distributed")
-    vary = ["--vary", "section.mass_ratio=10:40:4", "--vary", "section.damping_ratio=0,0.01"]
-    assert _cli(_sweep(tmp_path / "local", *vary), capsys)[0] == 0
+    vary = GRID
     # Threads in this process (processes=False): the cheap way that needs no __main__ guard.
     with distributed.LocalCluster(
         n_workers=1,
@@ -407,7 +421,7 @@ def test_dask_cluster_table_equals_local_table(tmp_path, capsys):
         argv = ["sweep", str(BASE), "-o", str(tmp_path / "dask"), "--no-record", *vary]
         code, _, err = _cli([*argv, "--scheduler", cluster.scheduler_address], capsys)
     assert code == 0, err
-    assert _rows(tmp_path / "dask") == _rows(tmp_path / "local")
+    assert _rows(tmp_path / "dask") == in_process_table
 
 
 def test_unreachable_scheduler_is_a_usage_error(tmp_path, capsys, monkeypatch):

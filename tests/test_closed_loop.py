@@ -53,7 +53,7 @@ def test_closed_loop_locus_is_stable_wherever_a_gain_exists(analysed):
     assert np.all(locus.eigenvalues[finite].real < 0)
 
 
-def test_fixed_design_speed_is_reported(control_case):
+def test_fixed_design_speed_is_reported(control_case, analysed):
     controller = control_case.providers["controller"].instance
     resolved = dataclasses.replace(
         control_case.providers["controller"],
@@ -62,8 +62,10 @@ def test_fixed_design_speed_is_reported(control_case):
     fixed = dataclasses.replace(
         control_case, providers={**control_case.providers, "controller": resolved}
     )
-    system = aeroelastic_system(fixed)
-    rows, _, _, _, _ = closed_loop(fixed, system, open_loop(fixed, system))
+    # The section, flow and aerodynamics are the shipped case's: its system and open loop
+    # (the analysed fixture's) are this case's, whatever the controller.
+    system, ol, _ = analysed
+    rows, _, _, _, _ = closed_loop(fixed, system, ol)
     assert {row["design_speed"] for row in rows} == {2.0}
 
 
@@ -76,10 +78,8 @@ def test_control_without_flutter_in_the_interval_is_an_analysis_error(control_ca
         closed_loop(narrow, system, open_loop(narrow, system))
 
 
-def test_mach_is_reported_as_in_the_open_loop(control_case):
-    from aeroscale.engine import run
-
-    document = run(control_case).to_json()
+def test_mach_is_reported_as_in_the_open_loop(control_case, shipped):
+    _, document = shipped.document(CONTROL)  # engine.run of the shipped case, once a session
     flutter = document["open_loop"]["flutter"]
     for block in (*document["closed_loop"], *document["simulations"]):
         # dlm: "mach" is the aerodynamics' Mach number (the flutter point's), as in open_loop.

@@ -102,3 +102,45 @@ class ShippedRuns:
 @pytest.fixture(scope="session")
 def shipped() -> ShippedRuns:
     return ShippedRuns()
+
+
+@pytest.fixture
+def figures_left_out(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The run page drawn without its figures (``aeroscale.report.figures.all_figures`` → []).
+
+    For the tests of which page is written, replaced, listed or refused: drawing a run's
+    three to ten figures is most of a report's cost (2–5 s of matplotlib) and none of what
+    they test. The figures themselves keep their tests in the default suite
+    (tests/test_report.py, tests/test_figures.py, tests/test_hostile_folders.py's damaged
+    documents)."""
+    from aeroscale.report import figures
+
+    monkeypatch.setattr(figures, "all_figures", lambda results, crossings=(): [])
+
+
+#: compare_fits's comparisons by (the case's settings, kinds, counts): see ``fits_shared``.
+_FITS: dict[str, Any] = {}
+
+
+@pytest.fixture
+def fits_shared(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``aeroscale.analysis.fits.compare_fits`` computed once a session for each case.
+
+    ``run --report`` puts a table of optimised fits (8 least-squares fits, 2–4 s of CPU) on
+    the page. The comparison is a function of the case's settings alone, so a test that
+    runs the same case with ``--report`` again (to see which page is replaced or refused)
+    reuses the first comparison: the page is the same page. ``aeroscale fit`` and
+    tests/test_minimum_state.py's fit tests still compute theirs."""
+    import json
+
+    from aeroscale.analysis import fits
+
+    compute = fits.compare_fits
+
+    def shared(case: Any, *args: Any, **kwargs: Any) -> Any:
+        key = json.dumps([case.settings, args, kwargs], sort_keys=True, default=str)
+        if key not in _FITS:
+            _FITS[key] = compute(case, *args, **kwargs)
+        return _FITS[key]
+
+    monkeypatch.setattr(fits, "compare_fits", shared)

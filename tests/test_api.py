@@ -390,6 +390,7 @@ def test_a_users_mistake_is_a_documented_error(mistake: str) -> None:
     assert not Path("never-written.html").exists()
 
 
+@pytest.mark.usefixtures("figures_left_out")  # tests/conftest.py: the page, not its figures
 def test_report_replaces_an_earlier_report_only(tmp_path: Path) -> None:
     results = aeroscale.run(aeroscale.load(TEXTBOOK))
     page = aeroscale.report(results, tmp_path / "report.html")

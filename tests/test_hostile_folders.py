@@ -110,6 +110,7 @@ def test_report_through_a_link_to_an_input_is_refused(run_folder, tmp_path):
     assert snapshot(run_folder) == before and link.is_symlink()
 
 
+@pytest.mark.usefixtures("figures_left_out")  # tests/conftest.py: the page, not its figures
 def test_report_over_another_runs_file_or_a_case_needs_force(run_folder, tmp_path):
     other = tmp_path / "other"
     shutil.copytree(run_folder, other)
@@ -128,6 +129,7 @@ def test_report_over_another_runs_file_or_a_case_needs_force(run_folder, tmp_pat
     assert b'<meta name="generator" content="aeroscale ' in case.read_bytes()
 
 
+@pytest.mark.usefixtures("figures_left_out")  # tests/conftest.py: the page, not its figures
 def test_report_replaces_its_own_page_and_refuses_a_users(run_folder):
     page = run_folder / "report.html"
     code, _, err = cli(["report", str(run_folder)])
@@ -140,6 +142,7 @@ def test_report_replaces_its_own_page_and_refuses_a_users(run_folder):
     assert page.read_text() == "<p>my own notes</p>"
 
 
+@pytest.mark.usefixtures("figures_left_out", "fits_shared")  # tests/conftest.py: the page
 def test_report_over_another_runs_own_report_needs_force(run_folder, tmp_path):
     other = tmp_path / "other"
     code, _, err = cli(["run", str(RUN_CASE), "-o", str(other), "--no-record", "--report"])

@@ -232,6 +232,7 @@ def test_a_symbolic_link_to_a_folder_is_written_through(capsys, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "real"]
 
 
+@pytest.mark.usefixtures("figures_left_out", "fits_shared")  # tests/conftest.py: the page
 def test_run_report_is_listed_in_the_manifest_and_removed_by_a_run_without_it(tmp_path):
     """``run --report`` stages report.html with the other files: the manifest lists it, and a
     later run without ``--report`` removes it rather than leave a page of older results."""

@@ -415,6 +415,7 @@ def test_crossings_are_shown_when_the_document_has_them(runs, tmp_path, capsys):
     assert "<td>pitch</td>" in crossings and "<td>root 1</td>" in crossings
 
 
+@pytest.mark.usefixtures("figures_left_out", "fits_shared")  # tests/conftest.py: the page
 def test_run_report_replaces_the_page_that_report_wrote(tmp_path, capsys):
     """``aeroscale report FOLDER`` writes ``report.html`` outside the folder's manifest; a later
     ``run --report`` into that folder recognises it by its generator marker and replaces it,

@@ -252,6 +252,10 @@ def _sampled_closed_loop(plant, compensator, dt: float, x0, steps: int):
     return np.asarray(response.states)[: plant.n_states].T
 
 
+# slow: two full runs and two 5000-step simulations (~8 s of CPU); a stateful law's time loop
+# stays in the default suite through the lag and discrete-controller tests below, and the
+# actuator limits through tests/test_cases.py's limits test of every control case.
+@pytest.mark.slow
 def test_a_stateful_law_simulates_as_the_sampled_linear_loop_and_saturates(tmp_path, lqg):
     """Unsaturated (a 0.1 deg/s pitch-rate kick; the command stays well inside H̄_max): the
     time loop's states are python-control's sampled closed loop to 1e-9 of their peak — both

@@ -122,15 +122,10 @@ def figures_left_out(monkeypatch: pytest.MonkeyPatch) -> None:
 _FITS: dict[str, Any] = {}
 
 
-@pytest.fixture
-def fits_shared(monkeypatch: pytest.MonkeyPatch) -> None:
-    """``aeroscale.analysis.fits.compare_fits`` computed once a session for each case.
-
-    ``run --report`` puts a table of optimised fits (8 least-squares fits, 2–4 s of CPU) on
-    the page. The comparison is a function of the case's settings alone, so a test that
-    runs the same case with ``--report`` again (to see which page is replaced or refused)
-    reuses the first comparison: the page is the same page. ``aeroscale fit`` and
-    tests/test_minimum_state.py's fit tests still compute theirs."""
+def share_fits(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Patch ``aeroscale.analysis.fits.compare_fits`` to compute once a session for each
+    case's settings (the ``fits_shared`` fixture; session fixtures call it in a
+    ``pytest.MonkeyPatch.context()``)."""
     import json
 
     from aeroscale.analysis import fits
@@ -144,3 +139,15 @@ def fits_shared(monkeypatch: pytest.MonkeyPatch) -> None:
         return _FITS[key]
 
     monkeypatch.setattr(fits, "compare_fits", shared)
+
+
+@pytest.fixture
+def fits_shared(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``aeroscale.analysis.fits.compare_fits`` computed once a session for each case.
+
+    ``run --report`` puts a table of optimised fits (8 least-squares fits, 2–4 s of CPU) on
+    the page. The comparison is a function of the case's settings alone, so a test that
+    runs the same case with ``--report`` again (to see which page is replaced or refused)
+    reuses the first comparison: the page is the same page. ``aeroscale fit`` and
+    tests/test_minimum_state.py's fit tests still compute theirs."""
+    share_fits(monkeypatch)

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from aeroscale.cli import main
-from tests.conftest import CASES
+from tests.conftest import CASES, share_fits
 from tests.test_cli import _cli
 
 FAST = {
@@ -42,7 +42,9 @@ class _Runs(dict[str, Path]):
         self.base = base
 
     def __missing__(self, name: str) -> Path:
-        _run({**FAST, "control": CONTROL}[name], self.base / name)
+        with pytest.MonkeyPatch.context() as patch:
+            share_fits(patch)  # tests/conftest.py: one table of fits per case a session
+            _run({**FAST, "control": CONTROL}[name], self.base / name)
         self[name] = self.base / name
         return self[name]
 

@@ -86,6 +86,23 @@ def _rows(folder: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(stream))
 
 
+@pytest.fixture(scope="module")
+def pristine_study(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A complete sweep with its cache, swept once for the module (as pristine_run)."""
+    folder = tmp_path_factory.mktemp("pristine-study") / "study"
+    code, _, err = cli(_study(folder))
+    assert code == 0, err
+    return folder
+
+
+@pytest.fixture
+def swept(pristine_study: Path, tmp_path: Path) -> Path:
+    """``tmp_path/study``: a copy of the complete sweep, as ``sweep`` left it, to damage."""
+    folder = tmp_path / "study"
+    shutil.copytree(pristine_study, folder)
+    return folder
+
+
 # --- -o never replaces data -------------------------------------------------------------------
 
 
@@ -325,10 +342,8 @@ DAMAGED_ENTRIES = [
 ]
 
 
-def test_damaged_cache_entries_are_noted_and_recomputed(tmp_path):
-    folder = tmp_path / "study"
-    code, _, err = cli(_study(folder))
-    assert code == 0, err
+def test_damaged_cache_entries_are_noted_and_recomputed(swept):
+    folder = swept  # swept once for the module, copied here
     complete = _rows(folder)
     entries = sorted((folder / ".cache").glob("*.json"))
     assert len(entries) == 5
@@ -343,9 +358,8 @@ def test_damaged_cache_entries_are_noted_and_recomputed(tmp_path):
     assert code == 0 and "0 computed, 5 from the cache" in out and "damaged" not in err
 
 
-def test_an_edited_cache_value_is_found_by_its_digest(tmp_path):
-    folder = tmp_path / "study"
-    assert cli(_study(folder))[0] == 0
+def test_an_edited_cache_value_is_found_by_its_digest(swept):
+    folder = swept  # swept once for the module, copied here
     complete = _rows(folder)
     entry = sorted((folder / ".cache").glob("*.json"))[0]
     data = json.loads(entry.read_text())
@@ -357,9 +371,8 @@ def test_an_edited_cache_value_is_found_by_its_digest(tmp_path):
     assert _rows(folder) == complete
 
 
-def test_a_cache_entry_that_is_a_folder_never_stops_a_sweep(tmp_path):
-    folder = tmp_path / "study"
-    assert cli(_study(folder))[0] == 0
+def test_a_cache_entry_that_is_a_folder_never_stops_a_sweep(swept):
+    folder = swept  # swept once for the module, copied here
     entry = sorted((folder / ".cache").glob("*.json"))[0]
     entry.unlink()
     entry.mkdir()
@@ -368,11 +381,10 @@ def test_a_cache_entry_that_is_a_folder_never_stops_a_sweep(tmp_path):
     assert len(_rows(folder)) == 5 and entry.is_dir()
 
 
-def test_a_rerun_after_a_crash_keeps_the_complete_table(tmp_path, monkeypatch):
+def test_a_rerun_after_a_crash_keeps_the_complete_table(swept, monkeypatch):
     """A complete sweep; its cache damaged; the re-run interrupted before any variant finished:
     the complete study.csv is kept (not replaced by a header-only one)."""
-    folder = tmp_path / "study"
-    assert cli(_study(folder))[0] == 0
+    folder = swept  # swept once for the module, copied here
     complete = _rows(folder)
     for entry in (folder / ".cache").glob("*.json"):
         entry.write_text("[" * 5000 + "]" * 5000)

@@ -9,4 +9,5 @@ PY=${PYTHON:-.venv/bin/python}
 "$PY" -m ruff format --check .
 "$PY" -m mypy
 "$PY" -c "from importlinter.cli import lint_imports_command; lint_imports_command()" --no-logo
-"$PY" -m pytest "$@"
+# Two workers, each file whole on one (its module fixtures computed once): docs/testing.md.
+"$PY" -m pytest -n 2 --dist loadfile "$@"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -57,3 +58,96 @@ def run_cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, s
     out, err = capsys.readouterr()
     code = exit_info.value.code
     return (code if isinstance(code, int) else 1), out, err
+
+
+class ShippedRuns:
+    """The shipped cases of ``cases/`` each loaded and run once for the whole session.
+
+    Several modules read the same shipped run (tests/test_cases.py's golden check, the
+    margins, the python-control interchange, the report's typed page): a closed-loop case
+    costs 3–6 s of CPU, so each is run by the first test that asks and shared by the rest.
+    Only unmodified shipped files belong here (a case a test writes or modifies is run by
+    that test). ``document`` hands each caller its own deep copy of the results document, so
+    a test that edits its document cannot change another test's."""
+
+    def __init__(self) -> None:
+        self._runs: dict[Path, tuple[Any, Any, dict[str, Any]]] = {}
+
+    def _get(self, path: Path) -> tuple[Any, Any, dict[str, Any]]:
+        from aeroscale.case.load import load_case
+        from aeroscale.engine import run
+
+        path = Path(path).resolve()
+        if not path.is_relative_to(CASES):
+            raise ValueError(f"{path} is not a shipped case under {CASES}")
+        if path not in self._runs:
+            case = load_case(path)
+            results = run(case)
+            self._runs[path] = case, results, results.to_json()
+        return self._runs[path]
+
+    def results(self, path: Path) -> tuple[Any, Any]:
+        """(case, typed results) of the shipped case at ``path``; shared: do not mutate."""
+        case, results, _ = self._get(path)
+        return case, results
+
+    def document(self, path: Path) -> tuple[Any, dict[str, Any]]:
+        """(case, results document) of the shipped case at ``path``; the document is a copy."""
+        import copy
+
+        case, _, document = self._get(path)
+        return case, copy.deepcopy(document)
+
+
+@pytest.fixture(scope="session")
+def shipped() -> ShippedRuns:
+    return ShippedRuns()
+
+
+@pytest.fixture
+def figures_left_out(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The run page drawn without its figures (``aeroscale.report.figures.all_figures`` → []).
+
+    For the tests of which page is written, replaced, listed or refused: drawing a run's
+    three to ten figures is most of a report's cost (2–5 s of matplotlib) and none of what
+    they test. The figures themselves keep their tests in the default suite
+    (tests/test_report.py, tests/test_figures.py, tests/test_hostile_folders.py's damaged
+    documents)."""
+    from aeroscale.report import figures
+
+    monkeypatch.setattr(figures, "all_figures", lambda results, crossings=(): [])
+
+
+#: compare_fits's comparisons by (the case's settings, kinds, counts): see ``fits_shared``.
+_FITS: dict[str, Any] = {}
+
+
+def share_fits(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Patch ``aeroscale.analysis.fits.compare_fits`` to compute once a session for each
+    case's settings (the ``fits_shared`` fixture; session fixtures call it in a
+    ``pytest.MonkeyPatch.context()``)."""
+    import json
+
+    from aeroscale.analysis import fits
+
+    compute = fits.compare_fits
+
+    def shared(case: Any, *args: Any, **kwargs: Any) -> Any:
+        key = json.dumps([case.settings, args, kwargs], sort_keys=True, default=str)
+        if key not in _FITS:
+            _FITS[key] = compute(case, *args, **kwargs)
+        return _FITS[key]
+
+    monkeypatch.setattr(fits, "compare_fits", shared)
+
+
+@pytest.fixture
+def fits_shared(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``aeroscale.analysis.fits.compare_fits`` computed once a session for each case.
+
+    ``run --report`` puts a table of optimised fits (8 least-squares fits, 2–4 s of CPU) on
+    the page. The comparison is a function of the case's settings alone, so a test that
+    runs the same case with ``--report`` again (to see which page is replaced or refused)
+    reuses the first comparison: the page is the same page. ``aeroscale fit`` and
+    tests/test_minimum_state.py's fit tests still compute theirs."""
+    share_fits(monkeypatch)

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from aeroscale.cli import main
-from tests.conftest import CASES
+from tests.conftest import CASES, share_fits
 from tests.test_cli import _cli
 
 FAST = {
@@ -42,7 +42,9 @@ class _Runs(dict[str, Path]):
         self.base = base
 
     def __missing__(self, name: str) -> Path:
-        _run({**FAST, "control": CONTROL}[name], self.base / name)
+        with pytest.MonkeyPatch.context() as patch:
+            share_fits(patch)  # tests/conftest.py: one table of fits per case a session
+            _run({**FAST, "control": CONTROL}[name], self.base / name)
         self[name] = self.base / name
         return self[name]
 
@@ -415,6 +417,7 @@ def test_crossings_are_shown_when_the_document_has_them(runs, tmp_path, capsys):
     assert "<td>pitch</td>" in crossings and "<td>root 1</td>" in crossings
 
 
+@pytest.mark.usefixtures("figures_left_out", "fits_shared")  # tests/conftest.py: the page
 def test_run_report_replaces_the_page_that_report_wrote(tmp_path, capsys):
     """``aeroscale report FOLDER`` writes ``report.html`` outside the folder's manifest; a later
     ``run --report`` into that folder recognises it by its generator marker and replaces it,

@@ -34,9 +34,9 @@ def _case_text(file: str = "k.npz") -> str:
 
 
 @pytest.fixture(scope="module")
-def lqr():
-    case = load_case(LQR_CASE)
-    return case, run(case).to_json()
+def lqr(shipped):
+    """(case, results document) of the shipped lqr case (run once a session: conftest)."""
+    return shipped.document(LQR_CASE)
 
 
 @pytest.fixture(scope="module")
@@ -133,12 +133,12 @@ OBSERVER_CASE = ROOT / "cases" / "presente2001" / "full_scale_control.toml"
 
 
 @pytest.fixture(scope="module")
-def lqg():
+def lqg(shipped):
     """aeroscale's lqr + kalman at V̄_F (where both are designed: no design speeds), as the
     continuous LQG compensator x̂' = (A − B K − L C) x̂ + L y, v = K x̂ (u = −v) that
     aeroscale's observer loop is (aeroscale.model.margins: the continuous observer the linear
     analyses take), with its inputs named after the measured states."""
-    case = load_case(OBSERVER_CASE)
+    case, document = shipped.document(OBSERVER_CASE)  # run once a session (conftest)
     setting = ic._setting(case)
     plant = ic.plant(case, speed_ratio=1.0)
     parts = ic.loop_parts(
@@ -152,7 +152,7 @@ def lqg():
         plant.a - plant.b_u @ k - l_gain @ plant.c, l_gain, k, np.zeros((1, plant.n_outputs)),
         inputs=[signal_name(n) for n in plant.output_names], outputs=["flap:hinge_moment"],
     )  # fmt: skip
-    return case, run(case).to_json(), plant, k, l_gain, compensator
+    return case, document, plant, k, l_gain, compensator
 
 
 def _dynamic_case(tmp_path: Path, system, *, extra: str = "", value: str = "10 deg/s") -> Path:
@@ -252,6 +252,10 @@ def _sampled_closed_loop(plant, compensator, dt: float, x0, steps: int):
     return np.asarray(response.states)[: plant.n_states].T
 
 
+# slow: two full runs and two 5000-step simulations (~8 s of CPU); a stateful law's time loop
+# stays in the default suite through the lag and discrete-controller tests below, and the
+# actuator limits through tests/test_cases.py's limits test of every control case.
+@pytest.mark.slow
 def test_a_stateful_law_simulates_as_the_sampled_linear_loop_and_saturates(tmp_path, lqg):
     """Unsaturated (a 0.1 deg/s pitch-rate kick; the command stays well inside H̄_max): the
     time loop's states are python-control's sampled closed loop to 1e-9 of their peak — both

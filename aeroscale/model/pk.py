@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from aeroscale.model import pk_enclosure as enclosure
 from aeroscale.model.section import TypicalSection
 
 ComplexArray = NDArray[np.complex128]
@@ -51,6 +52,11 @@ MAX_ITERATIONS = 80
 #: ω_c + (1 + TIGHT_OVERSHOOT) f_j(ω_c) + TIGHT_MARGIN·ω_c (:func:`roots_between`).
 TIGHT_OVERSHOOT = 3.0
 TIGHT_MARGIN = 1e-6
+#: The certified scan's first cells: [OSCILLATORY, CERTIFY_LOW·Ω] and CERTIFY_CELLS − 1
+#: geometric ones on to Ω; a cell is halved at most CERTIFY_DEPTH times.
+CERTIFY_FRACTIONS = (0.0, 0.01, 0.1, 0.3, 0.6, 1.0)
+CERTIFY_DEPTH = 8
+CERTIFY_SPLIT = 3
 
 
 @dataclass(frozen=True)
@@ -209,6 +215,12 @@ def _illinois(
 def roots_at(system: PkSystem, speeds: FloatArray, xtol: float = SWEEP_XTOL) -> list[ComplexArray]:
     """Every p-k root at each speed (oscillatory ones in the upper half-plane, then real ones).
 
+    With spline loads (a :class:`~aeroscale.model.stability.ScaledSpline`, as in every p-k
+    run) the roots in (OSCILLATORY, Ω] are certified cell by cell (:func:`certified_roots`);
+    a speed where a certificate cannot be had within CERTIFY_DEPTH splits, and any loads that
+    are a plain callable (no pieces to expand), are searched by the sampled scan
+    (:func:`scanned_roots_at`), whose split of a cell is judged from an estimated slope.
+
     Parameters
     ----------
     system : PkSystem
@@ -221,6 +233,244 @@ def roots_at(system: PkSystem, speeds: FloatArray, xtol: float = SWEEP_XTOL) -> 
     list of ndarray (complex), one per speed, oscillatory roots by ascending ω, then real roots
     by descending real part.
     """
+    speeds = np.asarray(speeds, dtype=float)
+    pieces = _pieces(system)
+    if pieces is None or speeds.size == 0:
+        return scanned_roots_at(system, speeds, xtol)
+    quasi_steady = system.frozen(speeds, np.zeros(speeds.size))
+    limit = _checked_limit(system, speeds, quasi_steady)
+    oscillatory = certified_roots(system, pieces, speeds, limit, xtol)
+    out: list[ComplexArray | None] = [None] * speeds.size
+    for i, found in enumerate(oscillatory):
+        if found is None:
+            continue
+        at_rest = quasi_steady[i]
+        real = np.sort(at_rest.real[np.abs(at_rest.imag) <= OSCILLATORY])[::-1]
+        out[i] = np.asarray([*found, *real.astype(complex)], dtype=complex)
+    missing = [i for i, o in enumerate(out) if o is None]
+    if missing:
+        for i, found in zip(missing, scanned_roots_at(system, speeds[missing], xtol), strict=True):
+            out[i] = found
+    return [np.asarray(o) for o in out]
+
+
+def _pieces(system: PkSystem) -> enclosure.SplinePieces | None:
+    """The loads' spline pieces (computed once per system), or ``None`` for a callable."""
+    cached = system.__dict__.get("_pieces_cache", False)
+    if cached is False:
+        cached = enclosure.SplinePieces.of(system.aero_loads)
+        object.__setattr__(system, "_pieces_cache", cached)
+    return cached
+
+
+def _checked_limit(system: PkSystem, speeds: FloatArray, quasi_steady: ComplexArray) -> FloatArray:
+    """Ω per speed (:func:`_scan_limit`), doubled (up to four times) while the top rank is
+    still above the line ω there."""
+    limit = _scan_limit(system, quasi_steady)
+    todo = np.arange(speeds.size)
+    for _ in range(5):
+        top = system.frozen(speeds[todo], limit[todo])[:, -1].imag
+        todo = todo[top >= limit[todo]]
+        if todo.size == 0:
+            break
+        limit[todo] *= 2.0
+    return limit
+
+
+def certified_roots(
+    system: PkSystem,
+    pieces: enclosure.SplinePieces,
+    speeds: FloatArray,
+    limit: FloatArray,
+    xtol: float = SWEEP_XTOL,
+) -> list[ComplexArray | None]:
+    """The oscillatory p-k roots with ω in (OSCILLATORY, Ω] at each speed, every one of them
+    (docs/theory.md §6, "The certified scan"); ``None`` for a speed not certified.
+
+    [OSCILLATORY, Ω] is cut into CERTIFY_CELLS cells; each is enclosed
+    (:func:`aeroscale.model.pk_enclosure.enclose`) and accepted when every eigenvalue's disc
+    is isolated and each branch g_i = Im λ_i − ω is either excluded (its cubic stays beyond
+    ±ρ_i) or monotone over the cell with a bracket Z where it may vanish, on which the true
+    g_i is proved monotone piece by piece (Cauchy). Other cells are halved, up to
+    CERTIFY_DEPTH times. A bracket whose end is a cell edge takes the sign there from one
+    frozen-k evaluation (the eigenvalue inside that branch's disc). Every bracket with a sign
+    change holds exactly one root, refined by false position on its own branch.
+    """
+    ns, n = speeds.size, system.dof
+    size = 2 * n
+    fractions = np.asarray(CERTIFY_FRACTIONS)
+    cs = np.repeat(np.arange(ns), fractions.size - 1)
+    wa = (limit[:, None] * fractions[None, :-1]).ravel()
+    wb = (limit[:, None] * fractions[None, 1:]).ravel()
+    wa[:: fractions.size - 1] = OSCILLATORY
+    failed = np.zeros(ns, dtype=bool)
+    # Accepted brackets: speed, branch data for the polish.
+    acc: dict[str, list[NDArray[np.generic]]] = {
+        key: [] for key in ("s", "lo", "hi", "flo", "fhi", "kc", "lam", "poly", "rho", "edge")
+    }
+    for depth in range(CERTIFY_DEPTH + 1):
+        if cs.size == 0:
+            break
+        v = speeds[cs]
+        cells = enclosure.enclose(pieces, system._template, system.stiffness, v, wa / v, wb / v)
+        tau = cells.half[:, None] * np.ones((1, size))
+        a = cells.branch_cubic()
+        rho = cells.radius
+        gmin, gmax = enclosure.cubic_range(a, -tau, tau)
+        excluded = (gmin > rho) | (gmax < -rho)
+        dmin, dmax = enclosure.quadratic_range(a[1], 2.0 * a[2], 3.0 * a[3], -tau, tau)
+        falling = dmax < 0.0
+        mono = falling | (dmin > 0.0)
+        isolated = cells.isolated
+        # Discs that are not isolated must form a cluster whose unscaled discs are disjoint
+        # from every isolated one's and lie wholly below or above the cell's band of ω: that
+        # cluster then holds all the other eigenvalues and none of them is a root here.
+        plain = cells.plain
+        apart = np.abs(cells.values[:, :, None] - cells.values[:, None, :]) > (
+            plain[:, :, None] + plain[:, None, :]
+        )
+        clear = ~isolated & (
+            (cells.values.imag + plain < wa[:, None]) | (cells.values.imag - plain > wb[:, None])
+        )
+        clear &= np.all(apart | ~isolated[:, None, :], axis=2)
+        excluded |= clear
+        mono &= isolated
+        good = (isolated | clear).all(axis=1) & (excluded | mono).all(axis=1)
+        # Candidates: a monotone cubic that comes within ρ of zero somewhere in the cell.
+        ci, bi = np.nonzero(good[:, None] & ~excluded)
+        if ci.size:
+            slope = np.minimum(np.abs(dmin[ci, bi]), np.abs(dmax[ci, bi]))
+            ab = a[:, ci, bi]
+            t_c = tau[ci, bi]
+            t = np.clip(-ab[0] / ab[1], -t_c, t_c)
+            for _ in range(3):
+                d = ab[1] + t * (2.0 * ab[2] + 3.0 * t * ab[3])
+                t = np.clip(t - enclosure.cubic(ab, t) / d, -t_c, t_c)
+            width = 1.01 * (rho[ci, bi] + np.abs(enclosure.cubic(ab, t))) / slope
+            z1, z2 = np.maximum(t - width, -t_c), np.minimum(t + width, t_c)
+            unique = _monotone_on(pieces, cells, ci, bi, z1, z2, falling[ci, bi])
+            bad = np.unique(ci[~unique])
+            good[bad] = False
+            keep = good[ci]
+            ci, bi, z1, z2, ab = ci[keep], bi[keep], z1[keep], z2[keep], ab[:, keep]
+            kc = cells.centre[ci]
+            acc["s"].append(cs[ci])
+            acc["lo"].append(z1)
+            acc["hi"].append(z2)
+            acc["flo"].append(enclosure.cubic(ab, z1))
+            acc["fhi"].append(enclosure.cubic(ab, z2))
+            acc["kc"].append(kc)
+            acc["lam"].append(cells.values[ci, bi])
+            acc["poly"].append(cells.poly[:, ci, bi])
+            acc["rho"].append(rho[ci, bi])
+            acc["edge"].append(np.stack([z1 <= -t_c[keep], z2 >= t_c[keep]]))
+        bad = np.flatnonzero(~good)
+        if depth == CERTIFY_DEPTH:
+            failed[cs[bad]] = True
+            break
+        lo, hi = wa[bad], wb[bad]
+        # Each failed cell is cut into CERTIFY_SPLIT (geometrically where it spans a ratio
+        # above 4: near ω = 0).
+        u = np.linspace(0.0, 1.0, CERTIFY_SPLIT + 1)[None, :]
+        geometric = (hi > 4.0 * lo)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = lo[:, None] * (hi / lo)[:, None] ** u
+            cuts = np.where(geometric, ratio, lo[:, None] + (hi - lo)[:, None] * u)
+        cuts[:, 0], cuts[:, -1] = lo, hi
+        cs = np.repeat(cs[bad], CERTIFY_SPLIT)
+        wa = cuts[:, :-1].ravel()
+        wb = cuts[:, 1:].ravel()
+    out: list[ComplexArray | None] = [np.zeros(0, dtype=complex) for _ in range(ns)]
+    if acc["s"]:
+        s = np.concatenate(acc["s"])
+        lo_t, hi_t = np.concatenate(acc["lo"]), np.concatenate(acc["hi"])
+        flo, fhi = np.concatenate(acc["flo"]), np.concatenate(acc["fhi"])
+        kc, lam = np.concatenate(acc["kc"]), np.concatenate(acc["lam"])
+        poly, rho = np.concatenate(acc["poly"], axis=1), np.concatenate(acc["rho"])
+        edge = np.concatenate(acc["edge"], axis=1)
+        v = speeds[s]
+
+        def branch(idx: NDArray[np.intp], w: FloatArray) -> ComplexArray:
+            """The frozen eigenvalue of each bracket's own branch at ω = w: the one in its
+            disc (nearest the disc's centre: every other eigenvalue is in a disjoint disc)."""
+            values = system.frozen(v[idx], w)
+            t = w / v[idx] - kc[idx]
+            p = poly[:, idx]
+            centre = lam[idx] + t * (p[1] + t * (p[2] + t * p[3]))
+            near = np.argmin(np.abs(values - centre[:, None]), axis=1)
+            chosen = values[np.arange(idx.size), near]
+            inside = np.abs(chosen - centre) <= rho[idx] * (1.0 + 1e-6) + 1e-12
+            return np.asarray(np.where(inside, chosen, np.nan))
+
+        # A bracket ending on a cell edge where the cubic is within ρ of zero: its sign there
+        # from the eigenvalue itself.
+        for side, (t_end, f_end) in enumerate(((lo_t, flo), (hi_t, fhi))):
+            need = np.flatnonzero(edge[side] & (np.abs(f_end) <= rho))
+            if need.size:
+                w = v[need] * (kc[need] + t_end[need])
+                value = branch(need, w).imag - w
+                f_end[need] = value
+                tiny = ~(np.abs(value) > 1e-12 * np.maximum(1.0, w))
+                failed[s[need[tiny]]] = True
+        change = (flo > 0.0) != (fhi > 0.0)
+        change &= ~failed[s]
+        idx = np.flatnonzero(change)
+        if idx.size:
+            wl, wh = v[idx] * (kc[idx] + lo_t[idx]), v[idx] * (kc[idx] + hi_t[idx])
+            f_low = flo[idx]
+
+            def evaluate(sub: NDArray[np.intp], w: FloatArray) -> tuple[FloatArray, ComplexArray]:
+                root = branch(idx[sub], w)
+                return np.asarray(root.imag - w), root
+
+            _, roots = _illinois(evaluate, wl, wh, f_low, fhi[idx], xtol)
+            lost = ~np.isfinite(roots)
+            failed[s[idx[lost]]] = True
+            found: list[list[complex]] = [[] for _ in range(ns)]
+            for i, root in zip(s[idx], roots, strict=True):
+                if np.isfinite(root) and root.imag > OSCILLATORY:
+                    found[int(i)].append(complex(root))
+            out = [np.asarray(sorted(f, key=lambda z: z.imag), dtype=complex) for f in found]
+    return [None if failed[i] else out[i] for i in range(ns)]
+
+
+def _monotone_on(
+    pieces: enclosure.SplinePieces,
+    cells: enclosure.CellEnclosure,
+    ci: NDArray[np.intp],
+    bi: NDArray[np.intp],
+    z1: FloatArray,
+    z2: FloatArray,
+    falling: NDArray[np.bool_],
+) -> NDArray[np.bool_]:
+    """Whether branch ``bi`` of cell ``ci`` is proved strictly monotone (falling or rising as
+    its cubic) over t ∈ [z1, z2], piece by piece."""
+    kc = cells.centre[ci]
+    first = pieces.piece(kc + z1)
+    last = pieces.piece(kc + z2)
+    count = last - first + 1
+    row = np.repeat(np.arange(ci.size), count)
+    piece = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count) + first[row]
+    knots = pieces.knots
+    left_edge = np.where(piece > 0, knots[np.maximum(piece - 1, 0)], -np.inf) - kc[row]
+    right_edge = np.where(piece < knots.size, knots[np.minimum(piece, knots.size - 1)], np.inf)
+    t_low = np.maximum(z1[row], left_edge)
+    t_high = np.minimum(z2[row], right_edge - kc[row])
+    low, high, ok = enclosure.piece_derivative_bound(
+        pieces, cells, ci[row], bi[row], piece, t_low, t_high
+    )
+    proved = ok & np.where(falling[row], high < 0.0, low > 0.0)
+    result = np.ones(ci.size, dtype=bool)
+    np.logical_and.at(result, row, proved)
+    return result
+
+
+def scanned_roots_at(
+    system: PkSystem, speeds: FloatArray, xtol: float = SWEEP_XTOL
+) -> list[ComplexArray]:
+    """Every p-k root at each speed by the sampled scan: the fallback of :func:`roots_at`
+    (loads that are a plain callable, or a speed whose certificate failed). Cells are split
+    where a Lipschitz bound estimated from the sampled slopes says a pair could hide."""
     speeds = np.asarray(speeds, dtype=float)
     ns, n = speeds.size, system.dof
     # ω = 0 (k = 0) is the scan's first point and also sets its range.

@@ -448,18 +448,34 @@ class LoadsInterpolant:
             0.5 * m2[:-1],
             (m2[1:] - m2[:-1]) / (6.0 * h),
         )
-        c0, c1, c2, c3 = (
-            np.ascontiguousarray(np.matmul(matrix, c.reshape(-1, n, n))) for c in powers
+        coefficients = np.stack(
+            [np.ascontiguousarray(np.matmul(matrix, c.reshape(-1, n, n))) for c in powers]
         )
-        grid, k_min, k_max, last = self.grid, self.k_min, self.k_max, self.grid.size - 2
+        return ScaledSpline(self.grid, coefficients, self.k_min, self.k_max)
 
-        def loads(k: FloatArray) -> ComplexArray:
-            kk = np.minimum(np.maximum(np.asarray(k, dtype=float).ravel(), k_min), k_max)
-            i = np.minimum(np.searchsorted(grid, kk, side="right") - 1, last)
-            t = (kk - grid[i])[:, None, None]
-            return np.asarray(c0[i] + t * (c1[i] + t * (c2[i] + t * c3[i])))
 
-        return loads
+class ScaledSpline:
+    """k ↦ M·Q(k) as a piecewise cubic: what :meth:`LoadsInterpolant.scaled` returns.
+
+    ``coefficients[m, i]`` (shape (4, pieces, n, n)) is the t^m coefficient of the piece
+    [grid[i], grid[i+1]] in t = k − grid[i]; below ``k_min`` and above ``k_max`` the end
+    values are held. The pieces are public so that :mod:`aeroscale.model.pk_enclosure` can
+    expand the frozen-k companion exactly as a matrix polynomial in k.
+    """
+
+    def __init__(self, grid: FloatArray, coefficients: ComplexArray, k_min: float, k_max: float):
+        self.grid = np.asarray(grid, dtype=float)
+        self.coefficients = np.asarray(coefficients, dtype=complex)
+        self.k_min = float(k_min)
+        self.k_max = float(k_max)
+        self._last = self.grid.size - 2
+
+    def __call__(self, k: FloatArray) -> ComplexArray:
+        c0, c1, c2, c3 = self.coefficients
+        kk = np.minimum(np.maximum(np.asarray(k, dtype=float).ravel(), self.k_min), self.k_max)
+        i = np.minimum(np.searchsorted(self.grid, kk, side="right") - 1, self._last)
+        t = (kk - self.grid[i])[:, None, None]
+        return np.asarray(c0[i] + t * (c1[i] + t * (c2[i] + t * c3[i])))
 
 
 def _table_grid(k_max: float, points: int) -> FloatArray:

@@ -52,9 +52,9 @@ MAX_ITERATIONS = 80
 #: ω_c + (1 + TIGHT_OVERSHOOT) f_j(ω_c) + TIGHT_MARGIN·ω_c (:func:`roots_between`).
 TIGHT_OVERSHOOT = 3.0
 TIGHT_MARGIN = 1e-6
-#: The certified scan's first cells: [OSCILLATORY, CERTIFY_LOW·Ω] and CERTIFY_CELLS − 1
-#: geometric ones on to Ω; a cell is halved at most CERTIFY_DEPTH times.
-CERTIFY_FRACTIONS = (0.0, 0.01, 0.1, 0.3, 0.6, 1.0)
+#: The certified scan's first cells, as fractions of Ω (the first starts at OSCILLATORY);
+#: a cell that cannot be certified is cut into CERTIFY_SPLIT, at most CERTIFY_DEPTH times.
+CERTIFY_FRACTIONS = (0.0, 0.01, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0)
 CERTIFY_DEPTH = 8
 CERTIFY_SPLIT = 3
 
@@ -287,14 +287,15 @@ def certified_roots(
     """The oscillatory p-k roots with ω in (OSCILLATORY, Ω] at each speed, every one of them
     (docs/theory.md §6, "The certified scan"); ``None`` for a speed not certified.
 
-    [OSCILLATORY, Ω] is cut into CERTIFY_CELLS cells; each is enclosed
+    [OSCILLATORY, Ω] is cut into the cells CERTIFY_FRACTIONS; each is enclosed
     (:func:`aeroscale.model.pk_enclosure.enclose`) and accepted when every eigenvalue's disc
     is isolated and each branch g_i = Im λ_i − ω is either excluded (its cubic stays beyond
     ±ρ_i) or monotone over the cell with a bracket Z where it may vanish, on which the true
-    g_i is proved monotone piece by piece (Cauchy). Other cells are halved, up to
-    CERTIFY_DEPTH times. A bracket whose end is a cell edge takes the sign there from one
-    frozen-k evaluation (the eigenvalue inside that branch's disc). Every bracket with a sign
-    change holds exactly one root, refined by false position on its own branch.
+    g_i is proved monotone piece by piece (Cauchy). Other cells are cut, up to CERTIFY_DEPTH
+    times; a speed with a cell still uncertified then is ``None``. A bracket whose end is a
+    cell edge takes the sign there from one frozen-k evaluation (the eigenvalue inside that
+    branch's disc). Every bracket with a sign
+    change holds exactly one root, refined by Newton steps on its own branch (:func:`_polish`).
     """
     ns, n = speeds.size, system.dof
     size = 2 * n
@@ -306,7 +307,8 @@ def certified_roots(
     failed = np.zeros(ns, dtype=bool)
     # Accepted brackets: speed, branch data for the polish.
     acc: dict[str, list[NDArray[np.generic]]] = {
-        key: [] for key in ("s", "lo", "hi", "flo", "fhi", "kc", "lam", "poly", "rho", "edge")
+        key: []
+        for key in ("s", "lo", "hi", "flo", "fhi", "kc", "lam", "poly", "rho", "t", "slope", "edge")
     }
     for depth in range(CERTIFY_DEPTH + 1):
         if cs.size == 0:
@@ -363,6 +365,8 @@ def certified_roots(
             acc["lam"].append(cells.values[ci, bi])
             acc["poly"].append(cells.poly[:, ci, bi])
             acc["rho"].append(rho[ci, bi])
+            acc["t"].append(t[keep])
+            acc["slope"].append(ab[1] + t[keep] * (2.0 * ab[2] + 3.0 * t[keep] * ab[3]))
             acc["edge"].append(np.stack([z1 <= -t_c[keep], z2 >= t_c[keep]]))
         bad = np.flatnonzero(~good)
         if depth == CERTIFY_DEPTH:
@@ -370,14 +374,15 @@ def certified_roots(
             break
         lo, hi = wa[bad], wb[bad]
         # Each failed cell is cut into CERTIFY_SPLIT (geometrically where it spans a ratio
-        # above 4: near ω = 0).
-        u = np.linspace(0.0, 1.0, CERTIFY_SPLIT + 1)[None, :]
+        # above 4: near ω = 0); per cell, so a speed's roots never depend on the others'.
+        parts = CERTIFY_SPLIT
+        u = np.linspace(0.0, 1.0, parts + 1)[None, :]
         geometric = (hi > 4.0 * lo)[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = lo[:, None] * (hi / lo)[:, None] ** u
             cuts = np.where(geometric, ratio, lo[:, None] + (hi - lo)[:, None] * u)
         cuts[:, 0], cuts[:, -1] = lo, hi
-        cs = np.repeat(cs[bad], CERTIFY_SPLIT)
+        cs = np.repeat(cs[bad], parts)
         wa = cuts[:, :-1].ravel()
         wb = cuts[:, 1:].ravel()
     out: list[ComplexArray | None] = [np.zeros(0, dtype=complex) for _ in range(ns)]
@@ -388,6 +393,7 @@ def certified_roots(
         kc, lam = np.concatenate(acc["kc"]), np.concatenate(acc["lam"])
         poly, rho = np.concatenate(acc["poly"], axis=1), np.concatenate(acc["rho"])
         edge = np.concatenate(acc["edge"], axis=1)
+        t_star, slope = np.concatenate(acc["t"]), np.concatenate(acc["slope"])
         v = speeds[s]
 
         def branch(idx: NDArray[np.intp], w: FloatArray) -> ComplexArray:
@@ -416,14 +422,16 @@ def certified_roots(
         change &= ~failed[s]
         idx = np.flatnonzero(change)
         if idx.size:
-            wl, wh = v[idx] * (kc[idx] + lo_t[idx]), v[idx] * (kc[idx] + hi_t[idx])
-            f_low = flo[idx]
-
-            def evaluate(sub: NDArray[np.intp], w: FloatArray) -> tuple[FloatArray, ComplexArray]:
-                root = branch(idx[sub], w)
-                return np.asarray(root.imag - w), root
-
-            _, roots = _illinois(evaluate, wl, wh, f_low, fhi[idx], xtol)
+            sp, centre = v[idx], kc[idx]
+            roots = _polish(
+                lambda sub, w: branch(idx[sub], w),
+                sp * (centre + lo_t[idx]),
+                sp * (centre + hi_t[idx]),
+                flo[idx] > 0.0,
+                sp * (centre + t_star[idx]),
+                slope[idx] / sp,
+                xtol,
+            )
             lost = ~np.isfinite(roots)
             failed[s[idx[lost]]] = True
             found: list[list[complex]] = [[] for _ in range(ns)]
@@ -432,6 +440,44 @@ def certified_roots(
                     found[int(i)].append(complex(root))
             out = [np.asarray(sorted(f, key=lambda z: z.imag), dtype=complex) for f in found]
     return [None if failed[i] else out[i] for i in range(ns)]
+
+
+def _polish(
+    branch: Callable[[NDArray[np.intp], FloatArray], ComplexArray],
+    low: FloatArray,
+    high: FloatArray,
+    positive_low: NDArray[np.bool_],
+    guess: FloatArray,
+    slope: FloatArray,
+    xtol: float,
+) -> ComplexArray:
+    """The root of g(ω) = Im λ(ω) − ω in each certified bracket [low, high] (one root, g
+    strictly monotone there): Newton steps with the enclosure's slope (``slope``, dg/dω of the
+    cubic, within the certified derivative bound of the true one), from the cubic's own zero
+    ``guess``, kept inside the bracket (a step outside it is a bisection). Done where |g|/|slope|
+    is below ``xtol``·max(1, ω): the same test as :func:`_illinois`. The root is the branch's
+    eigenvalue at the last ω evaluated; NaN where the branch was lost.
+    """
+    low, high, x = (np.array(a, dtype=float) for a in (low, high, guess))
+    roots = np.full(low.size, np.nan + 0j)
+    active = np.arange(low.size)
+    for _ in range(MAX_ITERATIONS):
+        if active.size == 0:
+            break
+        root = branch(active, x[active])
+        roots[active] = root
+        f = root.imag - x[active]
+        scale = xtol * np.maximum(1.0, np.abs(x[active]))
+        done = ~np.isfinite(f) | (np.abs(f) <= scale * np.abs(slope[active]))
+        done |= high[active] - low[active] <= scale
+        above = (f > 0.0) == positive_low[active]
+        low[active] = np.where(above, x[active], low[active])
+        high[active] = np.where(above, high[active], x[active])
+        step = x[active] - f / slope[active]
+        inside = (low[active] < step) & (step < high[active])
+        x[active] = np.where(inside, step, 0.5 * (low[active] + high[active]))
+        active = active[~done]
+    return roots
 
 
 def _monotone_on(
@@ -460,9 +506,7 @@ def _monotone_on(
         pieces, cells, ci[row], bi[row], piece, t_low, t_high
     )
     proved = ok & np.where(falling[row], high < 0.0, low > 0.0)
-    result = np.ones(ci.size, dtype=bool)
-    np.logical_and.at(result, row, proved)
-    return result
+    return np.asarray(np.bincount(row, weights=~proved, minlength=ci.size) == 0)
 
 
 def scanned_roots_at(

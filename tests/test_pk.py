@@ -325,15 +325,56 @@ def test_a_planted_pair_inside_one_scan_cell_is_found():
     assert np.allclose(np.sort(found.imag), expected, atol=1e-5)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the scan's Lipschitz bound is estimated from the sampled slopes (docs/theory.md "
-    "§6, 'What the scan guarantees'): a dip narrower than a cell between samples is unseen",
-)
+def _planted_spline(depth, centre, width, step=0.005):
+    """The planted dip of :func:`_planted_dip` through the p-k runs' loads spline
+    (``LoadsInterpolant``) on a uniform k grid of ``step``: p-k runs always see a spline, and
+    the certified scan expands its pieces (a plain callable has none: the sampled scan)."""
+    q = _planted_dip(depth, centre, width).loads
+    loads = st.LoadsInterpolant(q, 2.0, grid=np.arange(0.0, 2.0 + step / 2, step))
+    one = np.eye(1)
+    return pk.PkSystem(one, np.zeros((1, 1)), one, loads, np.array([1j]), loads.scaled(one))
+
+
+def _spline_zeros(system, speed=1.0):
+    """Sign changes of f_0(ω) = Im λ(ω/V̄) − ω on a dense ω grid (step 4·10⁻⁶)."""
+    w = np.linspace(1e-4, 1.6, 400_001)
+    f = system.frozen(np.full(w.size, speed), w)[:, 1].imag - w
+    i = np.flatnonzero(np.diff(np.sign(f)) != 0)
+    return 0.5 * (w[i] + w[i + 1])
+
+
 def test_a_narrow_planted_pair_inside_one_scan_cell_is_found():
-    # The same pair from a dip of width 0.05: the samples at ω = 0.38 and 0.75 see none of
-    # it. When the scan's bound becomes rigorous this passes, and the mark must go.
-    expected = _planted_zeros(0.8, 0.55, 0.05)
+    # The pair from a dip of width 0.05, inside the sampled scan's cell [0.38, 0.75], whose
+    # samples see none of it. Through the loads spline (step 0.005 in k: 20 knots per
+    # width, the spline's own zeros within 10⁻⁴ of the planted ones), the certified scan
+    # finds all three zeros, to the sweep's tolerance against the dense sign changes.
+    system = _planted_spline(0.8, 0.55, 0.05)
+    expected = _spline_zeros(system)
     assert expected.size == 3
-    (found,) = pk.roots_at(_planted_dip(0.8, 0.55, 0.05), np.array([1.0]))
-    assert found.size == expected.size
+    assert np.allclose(expected, _planted_zeros(0.8, 0.55, 0.05), atol=1e-4)
+    (found,) = pk.roots_at(system, np.array([1.0]))
+    assert np.allclose(np.sort(found.imag), expected, atol=1e-5)
+
+
+def test_the_splines_own_narrow_feature_between_scan_samples_is_found():
+    # A narrower dip (width 0.02, on knots 0.002 apart) that the sampled scan, run on the same
+    # spline, does not see (one zero: the estimated split misses the pair); the certified
+    # scan does (three). Its roots are fixed points: Im λ(ω/V̄) = ω to the tolerance.
+    system = _planted_spline(0.8, 0.55, 0.02, step=0.002)
+    expected = _spline_zeros(system)
+    assert expected.size == 3
+    (scanned,) = pk.scanned_roots_at(system, np.array([1.0]))
+    assert scanned.size == 1
+    (found,) = pk.roots_at(system, np.array([1.0]))
+    assert np.allclose(np.sort(found.imag), expected, atol=1e-5)
+
+
+def test_a_callable_without_pieces_is_scanned():
+    # Loads that are a plain callable have no spline pieces to enclose: roots_at falls back
+    # to the sampled scan there (and the narrow pair is, as documented, missed).
+    system = _planted_dip(0.8, 0.55, 0.05)
+    assert pk._pieces(system) is None
+    (found,) = pk.roots_at(system, np.array([1.0]))
+    (scanned,) = pk.scanned_roots_at(system, np.array([1.0]))
+    assert np.array_equal(found, scanned)
+    assert found.size == 1

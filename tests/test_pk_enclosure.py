@@ -31,7 +31,7 @@ def _table(axis: float, hinge: float | None) -> st.LoadsInterpolant:
 
 def _random_sections(count: int, seed: int = 16):
     rng = np.random.default_rng(seed)
-    out = []
+    out: list[pk.PkSystem] = []
     while len(out) < count:
         three = bool(rng.integers(2))
         axis = float(rng.choice([-0.4, -0.2, 0.0]))
@@ -62,6 +62,7 @@ def _cells(system, rng, count):
     half = centre * rng.uniform(0.01, 0.4, count)
     low, high = centre - half, centre + half
     pieces = pk._pieces(system)
+    assert pieces is not None
     cells = enclosure.enclose(pieces, system._template, system.stiffness, v, low / v, high / v)
     return pieces, cells, v, low, high
 

@@ -54,25 +54,39 @@ def in_process() -> None:
         label = f"in-process p-k root locus + crossings, {name} ({system.aerodynamics.kind})"
         report(label, median_seconds(locus, repeats=7), target)
         report("  the same, CPU time", median_seconds(locus, 7, clock=time.process_time), target)
-        print(f"  frozen-k eigenproblems: {_evaluations(problem, locus)}")
+        frozen, cells = _evaluations(problem, locus)
+        print(f"  frozen-k eigenproblems: {frozen} eigenvalue-only, {cells} certified cells")
 
 
-def _evaluations(problem, work) -> int:
-    """How many frozen-k eigenproblems ``work()`` solves (the sweep's unit of cost)."""
-    count = 0
+def _evaluations(problem, work) -> tuple[int, int]:
+    """How many frozen-k eigenproblems ``work()`` solves (the sweep's unit of cost): those
+    for eigenvalues only, and the certified scan's cells (eigenvalues, eigenvectors by one
+    inverse-iteration step, the enclosure)."""
+    from aeroscale.model import pk_enclosure
+
+    count = cells = 0
     frozen = type(problem).frozen
+    enclose = pk_enclosure.enclose
 
     def counted(self, speeds, omegas):
         nonlocal count
         count += np.size(speeds)
         return frozen(self, speeds, omegas)
 
+    def counted_cells(*args):
+        nonlocal cells
+        out = enclose(*args)
+        cells += out.centre.size
+        return out
+
     type(problem).frozen = counted
+    pk_enclosure.enclose = counted_cells
     try:
         work()
     finally:
         type(problem).frozen = frozen
-    return count
+        pk_enclosure.enclose = enclose
+    return count, cells
 
 
 def main() -> None:

@@ -15,11 +15,14 @@ is continuous in ω, and the oscillatory p-k roots are exactly the zeros of the 
 ω > 0 (a root of any branch has some rank there, and conversely). At ω = 0, Q(0) is real, the
 spectrum is conjugate-symmetric and f_j(0) ≥ 0; for large ω, Im λ tends to the bounded
 still-air values, so f_j < 0. Every rank with f_j(0) > 0 therefore has an odd number of
-zeros: :func:`roots_at` brackets them on an ω grid (cells whose sign pattern could hide a
-pair of zeros, judged from a Lipschitz bound of the neighbouring slopes, are subdivided) and
-refines every bracket at once by false position (Illinois) with bisection safeguards, which
-needs no derivative and cannot oscillate the way successive substitution on k does where
-|d Im λ/dk|/V̄ > 1. Real eigenvalues at ω = 0 are the aperiodic p-k roots (k = 0 exactly).
+zeros. With spline loads (every p-k run) :func:`roots_at` finds them by the certified scan
+(:func:`certified_roots`, :mod:`aeroscale.model.pk_enclosure`): each ω cell is proved free of
+zeros, or to hold exactly one in a bracket, from Gershgorin enclosures of the frozen-k
+eigenvalues about the spline's exact cubic; for a plain callable it falls back to the sampled
+scan (:func:`scanned_roots_at`: cells whose sign pattern could hide a pair, judged from a
+Lipschitz bound estimated from the neighbouring slopes, are subdivided; brackets refined by
+false position). Neither iterates on k, which oscillates where |d Im λ/dk|/V̄ > 1. Real
+eigenvalues at ω = 0 are the aperiodic p-k roots (k = 0 exactly).
 
 Derivation and guarantees: docs/theory.md §6.
 """

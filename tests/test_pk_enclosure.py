@@ -24,6 +24,13 @@ from tests._flutter_reference import section
 SAMPLES = 161
 
 
+def _cases(count: int, fast: tuple[int, ...]) -> list:
+    """Indices 0 … count − 1, all but ``fast`` behind ``-m slow``. The default suite keeps a
+    two- and a three-degree-of-freedom section of each check (the generator's sections 0–2
+    and 5 are two-dof, 3 and 4 three-dof); the slow run sweeps them all."""
+    return [i if i in fast else pytest.param(i, marks=pytest.mark.slow) for i in range(count)]
+
+
 @cache
 def _table(axis: float, hinge: float | None) -> st.LoadsInterpolant:
     return st.LoadsInterpolant(lambda k: theodorsen_loads(k, axis, hinge), 10.0)
@@ -87,7 +94,7 @@ def _inside(system, cells, v, low, high, scale=1.0):
     return np.asarray(worst), np.asarray(single)
 
 
-@pytest.mark.parametrize("index", range(6))
+@pytest.mark.parametrize("index", _cases(6, (0, 3)))
 def test_every_eigenvalue_stays_in_its_disc_over_the_cell(index):
     # 40 random cells of a random section; each isolated one sampled at 161 points: every
     # disc holds exactly one eigenvalue, within the certified radius. The radii are rigorous
@@ -158,7 +165,7 @@ def test_the_derivative_bound_holds_on_each_piece(index):
     assert checked >= 20
 
 
-@pytest.mark.parametrize("index", range(4))
+@pytest.mark.parametrize("index", _cases(4, (3,)))
 def test_certified_roots_are_every_sign_change_of_a_dense_scan(index):
     # At 2 random speeds, the dense scan (20 001 frequencies over (0, Ω], every rank) sees a
     # set of sign changes; the certified roots are exactly those, each within the grid step.

@@ -60,8 +60,7 @@ def in_process() -> None:
 
 def _evaluations(problem, work) -> tuple[int, int]:
     """How many frozen-k eigenproblems ``work()`` solves (the sweep's unit of cost): those
-    for eigenvalues only, and the certified scan's cells (eigenvalues, eigenvectors by one
-    inverse-iteration step, the enclosure)."""
+    for eigenvalues only, and the certified scan's cells (``eig`` and the enclosure)."""
     from aeroscale.model import pk_enclosure
 
     count = cells = 0

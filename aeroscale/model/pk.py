@@ -59,7 +59,7 @@ TIGHT_MARGIN = 1e-6
 #: a cell that cannot be certified is cut into CERTIFY_SPLIT, at most CERTIFY_DEPTH times.
 CERTIFY_FRACTIONS = (0.0, 0.01, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0)
 CERTIFY_DEPTH = 8
-CERTIFY_SPLIT = 3
+CERTIFY_SPLIT = 4
 
 
 @dataclass(frozen=True)

@@ -201,7 +201,7 @@ def enclose(
     companion = np.empty((v.size, 2 * n, 2 * n), dtype=complex)
     companion[:] = template
     companion[:, n:, :n] = v2 * d[0] - stiffness
-    values, vectors = eigenpairs(companion, n)
+    values, vectors = eigenpairs(companion)
     inverse = np.linalg.inv(vectors)
     left = v2 * inverse[:, :, n:]  # (m, 2n, n)
     right = vectors[:, :n, :]  # (m, n, 2n)
@@ -226,10 +226,14 @@ def enclose(
         kappa = pieces.knots[knot]
         reach = np.where(kappa > kc[cell], k_high[cell] - kappa, kappa - k_low[cell])
         powers = reach[:, None] ** np.arange(4)[None, :]  # (K, 4)
-        terms = np.einsum("kq,kqab->kab", powers, pieces.jumps[knot])
+        jumps = pieces.jumps[knot].reshape(knot.size, 4, n * n)
+        terms = (powers[:, None, :] @ jumps).reshape(knot.size, n, n)
         has = np.flatnonzero(count)
         remainder[has] = np.add.reduceat(terms, (np.cumsum(count) - count)[has], axis=0)
-    rem = np.abs(left) @ remainder @ np.abs(right)
+        rem = np.zeros((v.size, 2 * n, 2 * n))
+        rem[has] = np.abs(left[has]) @ remainder[has] @ np.abs(right[has])
+    else:
+        rem = np.zeros((v.size, 2 * n, 2 * n))
     total = (bound + rem + floor) * (1.0 + SAFETY_RELATIVE)
     unknown = np.einsum("mii->mi", (rem + floor) * (1.0 + SAFETY_RELATIVE))
     radius, isolated = isolation(values, total, unknown)
@@ -239,35 +243,17 @@ def enclose(
     return CellEnclosure(v, kc, tau, values, radius, isolated, plain, poly, left, right, floor)
 
 
-def eigenpairs(companion: ComplexArray, n: int) -> tuple[ComplexArray, ComplexArray]:
-    """Eigenvalues and (approximate) eigenvectors of a batch of frozen-k companions.
+def eigenpairs(companion: ComplexArray) -> tuple[ComplexArray, ComplexArray]:
+    """Eigenvalues and unit eigenvectors of a batch of frozen-k companions (``np.linalg.eig``).
 
-    ``np.linalg.eig`` costs about three times ``eigvals`` on these 2n × 2n matrices
-    (49 against 17 µs for n = 3, measured on the 2-core machine under load). The enclosure
-    needs any well-conditioned X near the eigenvectors, since it carries the residual
-    X⁻¹C X − Λ exactly: so the values come from ``eigvals`` and each vector from one step of
-    inverse iteration on the quadratic problem, (λ²I + λD + K − V̄²S) v = b at λ shifted by
-    10⁻¹²(1 + |λ|), x = [v; λv]; ``eig`` itself where that system is singular to the
-    working precision.
+    The enclosure needs any well-conditioned X near the eigenvectors (it carries the residual
+    X⁻¹CX − Λ exactly). ``eig`` costs about 1.3 times ``eigvals`` on these 6 × 6 companions
+    (53 against 40 ms for 2 048 of them, one BLAS thread, 2 cores under load 5): one step of inverse
+    iteration on the quadratic problem after ``eigvals`` measured the same as ``eig`` (50 ms),
+    so the library's own vectors are used.
     """
-    values = np.linalg.eigvals(companion)
-    m, size = values.shape
-    low = companion[:, n:, :n]  # V̄²S − K
-    damping = -companion[:, n:, n:]  # D
-    shift = values + 1e-12 * (1.0 + np.abs(values))
-    z = shift.reshape(m, size, 1, 1)
-    eye = np.eye(n)
-    matrix = z * z * eye + z * damping[:, None] - low[:, None]  # (m, 2n, n, n)
-    rhs = np.broadcast_to(np.linspace(1.0, 2.0, n)[:, None], (m, size, n, 1))
-    try:
-        v = np.linalg.solve(matrix, rhs)[..., 0]  # (m, 2n, n)
-    except np.linalg.LinAlgError:
-        exact = np.linalg.eig(companion)
-        return np.asarray(exact[0], dtype=complex), np.asarray(exact[1], dtype=complex)
-    # Unit columns of X (as ``eig`` returns): the Gershgorin radii depend on their scaling.
-    v /= (np.linalg.norm(v, axis=2) * np.sqrt(1.0 + np.abs(values) ** 2))[:, :, None]
-    vectors = np.concatenate([v, values[:, :, None] * v], axis=2).transpose(0, 2, 1)
-    return np.asarray(values, dtype=complex), np.ascontiguousarray(vectors, dtype=complex)
+    values, vectors = np.linalg.eig(companion)
+    return np.asarray(values, dtype=complex), np.asarray(vectors, dtype=complex)
 
 
 def piece_derivative_bound(

@@ -58,6 +58,9 @@ TIGHT_MARGIN = 1e-6
 #: The certified scan's first cells, as fractions of Ω (the first starts at OSCILLATORY);
 #: a cell that cannot be certified is cut into CERTIFY_SPLIT, at most CERTIFY_DEPTH times.
 CERTIFY_FRACTIONS = (0.0, 0.01, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0)
+#: The first cells at a speed with real roots (a real pair near ω = 0 resolves only on cells
+#: geometric towards zero: started there, it is not cut down to them round after round).
+CERTIFY_FRACTIONS_REAL = (0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0)
 CERTIFY_DEPTH = 8
 CERTIFY_SPLIT = 4
 
@@ -242,7 +245,8 @@ def roots_at(system: PkSystem, speeds: FloatArray, xtol: float = SWEEP_XTOL) -> 
         return scanned_roots_at(system, speeds, xtol)
     quasi_steady = system.frozen(speeds, np.zeros(speeds.size))
     limit = _checked_limit(system, speeds, quasi_steady)
-    oscillatory = certified_roots(system, pieces, speeds, limit, xtol)
+    real = np.any(np.abs(quasi_steady.imag) <= OSCILLATORY, axis=1)
+    oscillatory = certified_roots(system, pieces, speeds, limit, xtol, real)
     out: list[ComplexArray | None] = [None] * speeds.size
     for i, found in enumerate(oscillatory):
         if found is None:
@@ -286,11 +290,13 @@ def certified_roots(
     speeds: FloatArray,
     limit: FloatArray,
     xtol: float = SWEEP_XTOL,
+    real: NDArray[np.bool_] | None = None,
 ) -> list[ComplexArray | None]:
     """The oscillatory p-k roots with ω in (OSCILLATORY, Ω] at each speed, every one of them
     (docs/theory.md §6, "The certified scan"); ``None`` for a speed not certified.
 
-    [OSCILLATORY, Ω] is cut into the cells CERTIFY_FRACTIONS; each is enclosed
+    [OSCILLATORY, Ω] is cut into the cells CERTIFY_FRACTIONS (CERTIFY_FRACTIONS_REAL at the
+    speeds flagged in ``real``: those with real roots); each is enclosed
     (:func:`aeroscale.model.pk_enclosure.enclose`) and accepted when every eigenvalue's disc
     is isolated and each branch g_i = Im λ_i − ω is either excluded (its cubic stays beyond
     ±ρ_i) or monotone over the cell with a bracket Z where it may vanish, on which the true
@@ -302,11 +308,18 @@ def certified_roots(
     """
     ns, n = speeds.size, system.dof
     size = 2 * n
-    fractions = np.asarray(CERTIFY_FRACTIONS)
-    cs = np.repeat(np.arange(ns), fractions.size - 1)
-    wa = (limit[:, None] * fractions[None, :-1]).ravel()
-    wb = (limit[:, None] * fractions[None, 1:]).ravel()
-    wa[:: fractions.size - 1] = OSCILLATORY
+    real = np.zeros(ns, dtype=bool) if real is None else np.asarray(real, dtype=bool)
+    # The two layouts' cell edges, the shorter padded with its last edge.
+    layouts = (CERTIFY_FRACTIONS, CERTIFY_FRACTIONS_REAL)
+    longest = max(len(f) for f in layouts)
+    edges = np.asarray([[*f, *[f[-1]] * (longest - len(f))] for f in layouts])
+    counts = np.asarray([len(f) - 1 for f in layouts])[real.astype(np.intp)]
+    cs = np.repeat(np.arange(ns), counts)
+    place = np.arange(cs.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    layout = real.astype(np.intp)[cs]
+    wa = limit[cs] * edges[layout, place]
+    wb = limit[cs] * edges[layout, place + 1]
+    wa[place == 0] = OSCILLATORY
     failed = np.zeros(ns, dtype=bool)
     # Accepted brackets: speed, branch data for the polish.
     acc: dict[str, list[NDArray[np.generic]]] = {

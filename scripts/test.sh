@@ -10,4 +10,7 @@ PY=${PYTHON:-.venv/bin/python}
 "$PY" -m mypy
 "$PY" -c "from importlinter.cli import lint_imports_command; lint_imports_command()" --no-logo
 # Two workers, each file whole on one (its module fixtures computed once): docs/testing.md.
+# One BLAS thread each: two workers already fill the two cores, and OpenBLAS threads on top
+# of them only spin (a user's own setting is kept).
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 "$PY" -m pytest -n 2 --dist loadfile "$@"

@@ -118,7 +118,19 @@ def test_a_followed_point_one_ulp_off_redoes_the_iteration_with_the_full_search(
 
 def test_the_matched_iterates_are_the_full_searchs(full_scale, monkeypatch):
     case, _ = full_scale
+    searched: list[float] = []
+    full_search = openloop.stability_at
+
+    def counted(system, mach, *args, **kwargs):
+        searched.append(mach)
+        return full_search(system, mach, *args, **kwargs)
+
+    monkeypatch.setattr(openloop, "stability_at", counted)
     fast = openloop.open_loop(case, openloop.aeroelastic_system(case)).flutter
+    # Two full searches, at M = 0 and at the matched Mach number: the followed iterates were
+    # the full search's there, so the iteration was not redone (a wrong p_flutter_near would
+    # be caught by the tolerance-0 check and redo it, searching every iterate in full).
+    assert fast is not None and searched == [0.0, fast.aerodynamic_mach]
     monkeypatch.setattr(st, "p_flutter_near", lambda *args, **kwargs: None)
     full = openloop.open_loop(case, openloop.aeroelastic_system(case)).flutter
     assert fast is not None and full is not None

@@ -114,7 +114,11 @@ def registry() -> Any:
 
     try:  # a parsed-definitions cache cuts construction from ~0.2 s to ~0.03 s
         return pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
-    except (OSError, ImportError):  # pragma: no cover - unwritable cache folder
+    except Exception:
+        # A cache is never a reason to fail: besides an unwritable folder, pint's cache
+        # writes its pickle in place, so another process reading it mid-write (two runs or a
+        # pool's workers starting at once on a machine without the cache) sees a truncated
+        # pickle, which raises whatever unpickling the fragment raises.
         return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
 

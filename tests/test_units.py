@@ -148,3 +148,25 @@ def test_the_shipped_quantities_load_without_importing_pint():
     with pytest.raises(units.QuantityError, match="expected an angle") as info:
         units.to_unit("35 in", "rad")
     assert info.value.hint == "'inch' cannot be converted to rad"
+
+
+def test_a_cache_being_written_by_another_process_falls_back_to_no_cache(monkeypatch):
+    """pint writes its definitions cache in place; a process that reads it mid-write gets a
+    truncated pickle. The registry is then built without the cache, not refused."""
+    import pickle
+
+    import pint
+
+    real = pint.UnitRegistry
+
+    def half_written_cache(*args, **kwargs):
+        if "cache_folder" in kwargs:
+            pickle.loads(pickle.dumps({"definitions": list(range(50))})[:-7])  # truncated
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(pint, "UnitRegistry", half_written_cache)
+    units.registry.cache_clear()
+    try:
+        assert units.registry().Quantity("35 in").to("m").magnitude == pytest.approx(0.889)
+    finally:
+        units.registry.cache_clear()

@@ -175,6 +175,12 @@ def test_certified_roots_are_every_sign_change_of_a_dense_scan(index):
     found = pk.roots_at(system, speeds)
     quasi = system.frozen(speeds, np.zeros(speeds.size))
     limit = pk._checked_limit(system, speeds, quasi)
+    # roots_at falls back to the sampled scan where a speed is not certified: every one is.
+    has_real = np.any(np.abs(quasi.imag) <= pk.OSCILLATORY, axis=1)
+    pieces = pk._pieces(system)
+    assert pieces is not None
+    certified = pk.certified_roots(system, pieces, speeds, limit, real=has_real)
+    assert all(roots is not None for roots in certified)
     n = system.dof
     for i, speed in enumerate(speeds):
         w = np.linspace(pk.OSCILLATORY, limit[i], 20_001)

@@ -245,8 +245,8 @@ def roots_at(system: PkSystem, speeds: FloatArray, xtol: float = SWEEP_XTOL) -> 
         return scanned_roots_at(system, speeds, xtol)
     quasi_steady = system.frozen(speeds, np.zeros(speeds.size))
     limit = _checked_limit(system, speeds, quasi_steady)
-    real = np.any(np.abs(quasi_steady.imag) <= OSCILLATORY, axis=1)
-    oscillatory = certified_roots(system, pieces, speeds, limit, xtol, real)
+    has_real = np.any(np.abs(quasi_steady.imag) <= OSCILLATORY, axis=1)
+    oscillatory = certified_roots(system, pieces, speeds, limit, xtol, has_real)
     out: list[ComplexArray | None] = [None] * speeds.size
     for i, found in enumerate(oscillatory):
         if found is None:
@@ -306,9 +306,35 @@ def certified_roots(
     branch's disc). Every bracket with a sign
     change holds exactly one root, refined by Newton steps on its own branch (:func:`_polish`).
     """
-    ns, n = speeds.size, system.dof
-    size = 2 * n
+    ns = speeds.size
     real = np.zeros(ns, dtype=bool) if real is None else np.asarray(real, dtype=bool)
+    cs, wa, wb = _first_cells(limit, real)
+    failed = np.zeros(ns, dtype=bool)
+    # Accepted brackets: speed, branch data for the polish.
+    acc: dict[str, list[NDArray[np.generic]]] = {
+        key: []
+        for key in ("s", "lo", "hi", "flo", "fhi", "kc", "lam", "poly", "rho", "t", "slope", "edge")
+    }
+    for depth in range(CERTIFY_DEPTH + 1):
+        if cs.size == 0:
+            break
+        good = _enclosure_round(system, pieces, speeds, cs, wa, wb, acc)
+        bad = np.flatnonzero(~good)
+        if depth == CERTIFY_DEPTH:
+            failed[cs[bad]] = True
+            break
+        cs, wa, wb = _cut_cells(cs[bad], wa[bad], wb[bad])
+    if not acc["s"]:
+        return [None if failed[i] else np.zeros(0, dtype=complex) for i in range(ns)]
+    return _bracket_roots(system, speeds, acc, failed, xtol)
+
+
+def _first_cells(
+    limit: FloatArray, real: NDArray[np.bool_]
+) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
+    """The certified scan's first cells of all speeds: each cell's speed and its ω range
+    [wa, wb] (CERTIFY_FRACTIONS of Ω, CERTIFY_FRACTIONS_REAL where ``real``)."""
+    ns = limit.size
     # The two layouts' cell edges, the shorter padded with its last edge.
     layouts = (CERTIFY_FRACTIONS, CERTIFY_FRACTIONS_REAL)
     longest = max(len(f) for f in layouts)
@@ -320,141 +346,158 @@ def certified_roots(
     wa = limit[cs] * edges[layout, place]
     wb = limit[cs] * edges[layout, place + 1]
     wa[place == 0] = OSCILLATORY
-    failed = np.zeros(ns, dtype=bool)
-    # Accepted brackets: speed, branch data for the polish.
-    acc: dict[str, list[NDArray[np.generic]]] = {
-        key: []
-        for key in ("s", "lo", "hi", "flo", "fhi", "kc", "lam", "poly", "rho", "t", "slope", "edge")
-    }
-    for depth in range(CERTIFY_DEPTH + 1):
-        if cs.size == 0:
-            break
-        v = speeds[cs]
-        cells = enclosure.enclose(pieces, system._template, system.stiffness, v, wa / v, wb / v)
-        tau = cells.half[:, None] * np.ones((1, size))
-        a = cells.branch_cubic()
-        rho = cells.radius
-        gmin, gmax = enclosure.cubic_range(a, -tau, tau)
-        excluded = (gmin > rho) | (gmax < -rho)
-        dmin, dmax = enclosure.quadratic_range(a[1], 2.0 * a[2], 3.0 * a[3], -tau, tau)
-        falling = dmax < 0.0
-        mono = falling | (dmin > 0.0)
-        isolated = cells.isolated
-        # Discs that are not isolated must form a cluster whose unscaled discs are disjoint
-        # from every isolated one's and lie wholly below or above the cell's band of ω: that
-        # cluster then holds all the other eigenvalues and none of them is a root here.
-        plain = cells.plain
-        apart = np.abs(cells.values[:, :, None] - cells.values[:, None, :]) > (
-            plain[:, :, None] + plain[:, None, :]
-        )
-        clear = ~isolated & (
-            (cells.values.imag + plain < wa[:, None]) | (cells.values.imag - plain > wb[:, None])
-        )
-        clear &= np.all(apart | ~isolated[:, None, :], axis=2)
-        excluded |= clear
-        mono &= isolated
-        good = (isolated | clear).all(axis=1) & (excluded | mono).all(axis=1)
-        # Candidates: a monotone cubic that comes within ρ of zero somewhere in the cell.
-        ci, bi = np.nonzero(good[:, None] & ~excluded)
-        if ci.size:
-            slope = np.minimum(np.abs(dmin[ci, bi]), np.abs(dmax[ci, bi]))
-            ab = a[:, ci, bi]
-            t_c = tau[ci, bi]
-            t = np.clip(-ab[0] / ab[1], -t_c, t_c)
-            for _ in range(3):
-                d = ab[1] + t * (2.0 * ab[2] + 3.0 * t * ab[3])
-                t = np.clip(t - enclosure.cubic(ab, t) / d, -t_c, t_c)
-            width = 1.01 * (rho[ci, bi] + np.abs(enclosure.cubic(ab, t))) / slope
-            z1, z2 = np.maximum(t - width, -t_c), np.minimum(t + width, t_c)
-            unique = _monotone_on(pieces, cells, ci, bi, z1, z2, falling[ci, bi])
-            bad = np.unique(ci[~unique])
-            good[bad] = False
-            keep = good[ci]
-            ci, bi, z1, z2, ab = ci[keep], bi[keep], z1[keep], z2[keep], ab[:, keep]
-            kc = cells.centre[ci]
-            acc["s"].append(cs[ci])
-            acc["lo"].append(z1)
-            acc["hi"].append(z2)
-            acc["flo"].append(enclosure.cubic(ab, z1))
-            acc["fhi"].append(enclosure.cubic(ab, z2))
-            acc["kc"].append(kc)
-            acc["lam"].append(cells.values[ci, bi])
-            acc["poly"].append(cells.poly[:, ci, bi])
-            acc["rho"].append(rho[ci, bi])
-            acc["t"].append(t[keep])
-            acc["slope"].append(ab[1] + t[keep] * (2.0 * ab[2] + 3.0 * t[keep] * ab[3]))
-            acc["edge"].append(np.stack([z1 <= -t_c[keep], z2 >= t_c[keep]]))
-        bad = np.flatnonzero(~good)
-        if depth == CERTIFY_DEPTH:
-            failed[cs[bad]] = True
-            break
-        lo, hi = wa[bad], wb[bad]
-        # Each failed cell is cut into CERTIFY_SPLIT (geometrically where it spans a ratio
-        # above 4: near ω = 0); per cell, so a speed's roots never depend on the others'.
-        parts = CERTIFY_SPLIT
-        u = np.linspace(0.0, 1.0, parts + 1)[None, :]
-        geometric = (hi > 4.0 * lo)[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = lo[:, None] * (hi / lo)[:, None] ** u
-            cuts = np.where(geometric, ratio, lo[:, None] + (hi - lo)[:, None] * u)
-        cuts[:, 0], cuts[:, -1] = lo, hi
-        cs = np.repeat(cs[bad], parts)
-        wa = cuts[:, :-1].ravel()
-        wb = cuts[:, 1:].ravel()
+    return cs, wa, wb
+
+
+def _enclosure_round(
+    system: PkSystem,
+    pieces: enclosure.SplinePieces,
+    speeds: FloatArray,
+    cs: NDArray[np.intp],
+    wa: FloatArray,
+    wb: FloatArray,
+    acc: dict[str, list[NDArray[np.generic]]],
+) -> NDArray[np.bool_]:
+    """One round of the certified scan: enclose the cells (speed ``cs``, ω in [wa, wb]),
+    append the brackets of the certified ones to ``acc`` and say which cells are certified."""
+    size = 2 * system.dof
+    v = speeds[cs]
+    cells = enclosure.enclose(pieces, system._template, system.stiffness, v, wa / v, wb / v)
+    tau = cells.half[:, None] * np.ones((1, size))
+    a = cells.branch_cubic()
+    rho = cells.radius
+    gmin, gmax = enclosure.cubic_range(a, -tau, tau)
+    excluded = (gmin > rho) | (gmax < -rho)
+    dmin, dmax = enclosure.quadratic_range(a[1], 2.0 * a[2], 3.0 * a[3], -tau, tau)
+    falling = dmax < 0.0
+    mono = falling | (dmin > 0.0)
+    isolated = cells.isolated
+    # Discs that are not isolated must form a cluster whose unscaled discs are disjoint
+    # from every isolated one's and lie wholly below or above the cell's band of ω: that
+    # cluster then holds all the other eigenvalues and none of them is a root here.
+    plain = cells.plain
+    apart = np.abs(cells.values[:, :, None] - cells.values[:, None, :]) > (
+        plain[:, :, None] + plain[:, None, :]
+    )
+    clear = ~isolated & (
+        (cells.values.imag + plain < wa[:, None]) | (cells.values.imag - plain > wb[:, None])
+    )
+    clear &= np.all(apart | ~isolated[:, None, :], axis=2)
+    excluded |= clear
+    mono &= isolated
+    good = np.asarray((isolated | clear).all(axis=1) & (excluded | mono).all(axis=1))
+    # Candidates: a monotone cubic that comes within ρ of zero somewhere in the cell.
+    ci, bi = np.nonzero(good[:, None] & ~excluded)
+    if ci.size:
+        slope = np.minimum(np.abs(dmin[ci, bi]), np.abs(dmax[ci, bi]))
+        ab = a[:, ci, bi]
+        t_c = tau[ci, bi]
+        t = np.clip(-ab[0] / ab[1], -t_c, t_c)
+        for _ in range(3):
+            d = ab[1] + t * (2.0 * ab[2] + 3.0 * t * ab[3])
+            t = np.clip(t - enclosure.cubic(ab, t) / d, -t_c, t_c)
+        width = 1.01 * (rho[ci, bi] + np.abs(enclosure.cubic(ab, t))) / slope
+        z1, z2 = np.maximum(t - width, -t_c), np.minimum(t + width, t_c)
+        unique = _monotone_on(pieces, cells, ci, bi, z1, z2, falling[ci, bi])
+        bad = np.unique(ci[~unique])
+        good[bad] = False
+        keep = good[ci]
+        ci, bi, z1, z2, ab = ci[keep], bi[keep], z1[keep], z2[keep], ab[:, keep]
+        acc["s"].append(cs[ci])
+        acc["lo"].append(z1)
+        acc["hi"].append(z2)
+        acc["flo"].append(enclosure.cubic(ab, z1))
+        acc["fhi"].append(enclosure.cubic(ab, z2))
+        acc["kc"].append(cells.centre[ci])
+        acc["lam"].append(cells.values[ci, bi])
+        acc["poly"].append(cells.poly[:, ci, bi])
+        acc["rho"].append(rho[ci, bi])
+        acc["t"].append(t[keep])
+        acc["slope"].append(ab[1] + t[keep] * (2.0 * ab[2] + 3.0 * t[keep] * ab[3]))
+        acc["edge"].append(np.stack([z1 <= -t_c[keep], z2 >= t_c[keep]]))
+    return good
+
+
+def _cut_cells(
+    cs: NDArray[np.intp], lo: FloatArray, hi: FloatArray
+) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
+    """The failed cells (speed ``cs``, ω in [lo, hi]) each cut into CERTIFY_SPLIT:
+    geometrically where it spans a ratio above 4 (near ω = 0); per cell, so a speed's roots
+    never depend on the others'."""
+    parts = CERTIFY_SPLIT
+    u = np.linspace(0.0, 1.0, parts + 1)[None, :]
+    geometric = (hi > 4.0 * lo)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = lo[:, None] * (hi / lo)[:, None] ** u
+        cuts = np.where(geometric, ratio, lo[:, None] + (hi - lo)[:, None] * u)
+    cuts[:, 0], cuts[:, -1] = lo, hi
+    return np.repeat(cs, parts), cuts[:, :-1].ravel(), cuts[:, 1:].ravel()
+
+
+def _bracket_roots(
+    system: PkSystem,
+    speeds: FloatArray,
+    acc: dict[str, list[NDArray[np.generic]]],
+    failed: NDArray[np.bool_],
+    xtol: float,
+) -> list[ComplexArray | None]:
+    """The certified scan's roots from its accepted brackets ``acc``: the sign at a bracket end
+    on a cell edge from the eigenvalue itself, then each sign change polished (:func:`_polish`);
+    a speed whose end sign or polish cannot be decided is marked in ``failed`` and is ``None``."""
+    ns = speeds.size
+    s = np.concatenate(acc["s"])
+    lo_t, hi_t = np.concatenate(acc["lo"]), np.concatenate(acc["hi"])
+    flo, fhi = np.concatenate(acc["flo"]), np.concatenate(acc["fhi"])
+    kc, lam = np.concatenate(acc["kc"]), np.concatenate(acc["lam"])
+    poly, rho = np.concatenate(acc["poly"], axis=1), np.concatenate(acc["rho"])
+    edge = np.concatenate(acc["edge"], axis=1)
+    t_star, slope = np.concatenate(acc["t"]), np.concatenate(acc["slope"])
+    v = speeds[s]
+
+    def branch(idx: NDArray[np.intp], w: FloatArray) -> ComplexArray:
+        """The frozen eigenvalue of each bracket's own branch at ω = w: the one in its
+        disc (nearest the disc's centre: every other eigenvalue is in a disjoint disc)."""
+        values = system.frozen(v[idx], w)
+        t = w / v[idx] - kc[idx]
+        p = poly[:, idx]
+        centre = lam[idx] + t * (p[1] + t * (p[2] + t * p[3]))
+        near = np.argmin(np.abs(values - centre[:, None]), axis=1)
+        chosen = values[np.arange(idx.size), near]
+        inside = np.abs(chosen - centre) <= rho[idx] * (1.0 + 1e-6) + 1e-12
+        return np.asarray(np.where(inside, chosen, np.nan))
+
+    # A bracket ending on a cell edge where the cubic is within ρ of zero: its sign there
+    # from the eigenvalue itself.
+    for side, (t_end, f_end) in enumerate(((lo_t, flo), (hi_t, fhi))):
+        need = np.flatnonzero(edge[side] & (np.abs(f_end) <= rho))
+        if need.size:
+            w = v[need] * (kc[need] + t_end[need])
+            value = branch(need, w).imag - w
+            f_end[need] = value
+            tiny = ~(np.abs(value) > 1e-12 * np.maximum(1.0, w))
+            failed[s[need[tiny]]] = True
+    change = (flo > 0.0) != (fhi > 0.0)
+    change &= ~failed[s]
+    idx = np.flatnonzero(change)
     out: list[ComplexArray | None] = [np.zeros(0, dtype=complex) for _ in range(ns)]
-    if acc["s"]:
-        s = np.concatenate(acc["s"])
-        lo_t, hi_t = np.concatenate(acc["lo"]), np.concatenate(acc["hi"])
-        flo, fhi = np.concatenate(acc["flo"]), np.concatenate(acc["fhi"])
-        kc, lam = np.concatenate(acc["kc"]), np.concatenate(acc["lam"])
-        poly, rho = np.concatenate(acc["poly"], axis=1), np.concatenate(acc["rho"])
-        edge = np.concatenate(acc["edge"], axis=1)
-        t_star, slope = np.concatenate(acc["t"]), np.concatenate(acc["slope"])
-        v = speeds[s]
-
-        def branch(idx: NDArray[np.intp], w: FloatArray) -> ComplexArray:
-            """The frozen eigenvalue of each bracket's own branch at ω = w: the one in its
-            disc (nearest the disc's centre: every other eigenvalue is in a disjoint disc)."""
-            values = system.frozen(v[idx], w)
-            t = w / v[idx] - kc[idx]
-            p = poly[:, idx]
-            centre = lam[idx] + t * (p[1] + t * (p[2] + t * p[3]))
-            near = np.argmin(np.abs(values - centre[:, None]), axis=1)
-            chosen = values[np.arange(idx.size), near]
-            inside = np.abs(chosen - centre) <= rho[idx] * (1.0 + 1e-6) + 1e-12
-            return np.asarray(np.where(inside, chosen, np.nan))
-
-        # A bracket ending on a cell edge where the cubic is within ρ of zero: its sign there
-        # from the eigenvalue itself.
-        for side, (t_end, f_end) in enumerate(((lo_t, flo), (hi_t, fhi))):
-            need = np.flatnonzero(edge[side] & (np.abs(f_end) <= rho))
-            if need.size:
-                w = v[need] * (kc[need] + t_end[need])
-                value = branch(need, w).imag - w
-                f_end[need] = value
-                tiny = ~(np.abs(value) > 1e-12 * np.maximum(1.0, w))
-                failed[s[need[tiny]]] = True
-        change = (flo > 0.0) != (fhi > 0.0)
-        change &= ~failed[s]
-        idx = np.flatnonzero(change)
-        if idx.size:
-            sp, centre = v[idx], kc[idx]
-            roots = _polish(
-                lambda sub, w: branch(idx[sub], w),
-                sp * (centre + lo_t[idx]),
-                sp * (centre + hi_t[idx]),
-                flo[idx] > 0.0,
-                sp * (centre + t_star[idx]),
-                slope[idx] / sp,
-                xtol,
-            )
-            lost = ~np.isfinite(roots)
-            failed[s[idx[lost]]] = True
-            found: list[list[complex]] = [[] for _ in range(ns)]
-            for i, root in zip(s[idx], roots, strict=True):
-                if np.isfinite(root) and root.imag > OSCILLATORY:
-                    found[int(i)].append(complex(root))
-            out = [np.asarray(sorted(f, key=lambda z: z.imag), dtype=complex) for f in found]
+    if idx.size:
+        sp, centre = v[idx], kc[idx]
+        roots = _polish(
+            lambda sub, w: branch(idx[sub], w),
+            sp * (centre + lo_t[idx]),
+            sp * (centre + hi_t[idx]),
+            flo[idx] > 0.0,
+            sp * (centre + t_star[idx]),
+            slope[idx] / sp,
+            xtol,
+        )
+        lost = ~np.isfinite(roots)
+        failed[s[idx[lost]]] = True
+        found: list[list[complex]] = [[] for _ in range(ns)]
+        for i, root in zip(s[idx], roots, strict=True):
+            if np.isfinite(root) and root.imag > OSCILLATORY:
+                found[int(i)].append(complex(root))
+        out = [np.asarray(sorted(f, key=lambda z: z.imag), dtype=complex) for f in found]
     return [None if failed[i] else out[i] for i in range(ns)]
 
 

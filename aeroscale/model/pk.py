@@ -271,8 +271,8 @@ def _pieces(system: PkSystem) -> enclosure.SplinePieces | None:
 
 
 def _checked_limit(system: PkSystem, speeds: FloatArray, quasi_steady: ComplexArray) -> FloatArray:
-    """Ω per speed (:func:`_scan_limit`), doubled (up to four times) while the top rank is
-    still above the line ω there."""
+    """Ω per speed (:func:`_scan_limit`), doubled while the top rank is still above the line
+    ω there, at most five times (the fifth doubling is not checked again)."""
     limit = _scan_limit(system, quasi_steady)
     todo = np.arange(speeds.size)
     for _ in range(5):

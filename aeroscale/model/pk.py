@@ -223,9 +223,12 @@ def roots_at(system: PkSystem, speeds: FloatArray, xtol: float = SWEEP_XTOL) -> 
 
     With spline loads (a :class:`~aeroscale.model.stability.ScaledSpline`, as in every p-k
     run) the roots in (OSCILLATORY, Ω] are certified cell by cell (:func:`certified_roots`);
-    a speed where a certificate cannot be had within CERTIFY_DEPTH splits, and any loads that
-    are a plain callable (no pieces to expand), are searched by the sampled scan
-    (:func:`scanned_roots_at`), whose split of a cell is judged from an estimated slope.
+    a speed where a certificate cannot be had within CERTIFY_DEPTH splits, or where a
+    bracket's end value on a cell edge or its polish cannot be decided (the value within
+    10⁻¹²·max(1, ω) of zero or no eigenvalue in the branch's disc, the polish losing its
+    branch), and any loads that are a plain callable (no pieces to expand), are searched by
+    the sampled scan (:func:`scanned_roots_at`), whose split of a cell is judged from an
+    estimated slope.
 
     Parameters
     ----------

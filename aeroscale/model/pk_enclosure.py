@@ -247,10 +247,8 @@ def eigenpairs(companion: ComplexArray) -> tuple[ComplexArray, ComplexArray]:
     """Eigenvalues and unit eigenvectors of a batch of frozen-k companions (``np.linalg.eig``).
 
     The enclosure needs any well-conditioned X near the eigenvectors (it carries the residual
-    X⁻¹CX − Λ exactly). ``eig`` costs about 1.3 times ``eigvals`` on these 6 × 6 companions
-    (53 against 40 ms for 2 048 of them, one BLAS thread, 2 cores under load 5): one step of inverse
-    iteration on the quadratic problem after ``eigvals`` measured the same as ``eig`` (50 ms),
-    so the library's own vectors are used.
+    X⁻¹CX − Λ exactly). ``eig``'s own vectors are used: computing them otherwise after
+    ``eigvals`` measured no cheaper (docs/performance.md, "The certified p-k scan").
     """
     values, vectors = np.linalg.eig(companion)
     return np.asarray(values, dtype=complex), np.asarray(vectors, dtype=complex)

@@ -490,11 +490,11 @@ def read_arrays(path: Path, lean: bool = False) -> StoredArrays:
     """Read and check ``arrays.parquet`` (untrusted input).
 
     ``lean``: for a file whose time histories start a row group (the metadata's
-    ``history_from``, written since that key was added), read only
+    ``history_from``; a file without it is read whole), read only
     :data:`HISTORY_COLUMNS` of the history rows; every other column is then only
     ``history_from`` rows long (the rows before the histories), which is all that a
-    reader of those families indexes. The report reads so: about a third of the cells,
-    and of the peak memory.
+    reader of those families indexes. The report reads so: about a third of the cells;
+    its peak memory about half the whole read's (docs/performance.md).
 
     Raises
     ------

@@ -1,7 +1,8 @@
 """A generic matplotlib back-end for :class:`aeroscale.report.plot.Plot` figures: the PNG and
 SVG files of ``aeroscale run --figures`` (docs/report.md). The page uses
-:mod:`aeroscale.report.svg`; both draw the same model, with the same ranges and ticks
-(:func:`aeroscale.report.plot.limits`, :func:`aeroscale.report.plot.ticks`).
+:mod:`aeroscale.report.svg`; both draw the same model, with the same ranges
+(:func:`aeroscale.report.plot.limits`) and primary tick positions
+(:func:`aeroscale.report.plot.ticks`); the tick labels and secondary axes here are matplotlib's.
 
 matplotlib is imported inside :func:`figure` (it costs about half a second).
 """

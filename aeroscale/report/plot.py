@@ -258,8 +258,8 @@ def limits(panel: Panel) -> tuple[tuple[float, float], tuple[float, float]]:
 
 
 def nice_number(value: float, round_: bool) -> float:
-    """Heckbert's nice number (Graphics Gems, 1990): 1, 2, 5 or 10 times a power of ten,
-    nearest to ``value`` (``round_``) or not below it."""
+    """Heckbert's nice number (docs/report.md, "The figure model and the SVG writer"): 1, 2,
+    5 or 10 times a power of ten, nearest to ``value`` (``round_``) or not below it."""
     if value <= 0 or not math.isfinite(value):
         raise ValueError(f"nice_number of {value}")
     exponent = math.floor(math.log10(value))

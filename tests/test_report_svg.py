@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import math
+import sys
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -157,6 +159,37 @@ def test_the_matplotlib_back_end_draws_the_same_model(tmp_path):
     png, svg_file = figure.save(tmp_path / "x")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and svg_file.stat().st_size > 5000
     figure.close()
+
+
+@pytest.mark.parametrize(
+    ("y", "scale"),
+    [([1e300, 1.7e308], "linear"), ([-1.7e308, 1.7e308], "linear"), ([1e-320, 1.7e308], "log")],
+)
+def test_data_near_the_largest_float_gives_finite_limits_and_a_figure(tmp_path, y, scale):
+    """A diverged run near the float limit: finite limits, no ticks for a span past the
+    largest float, and an SVG (both back-ends) without ``nan`` or ``inf``."""
+    from aeroscale.report.figure_base import Figure
+
+    panel = pl.Panel(
+        (pl.Series(np.array([0.0, 1.0]), np.array(y), "#000000"),),
+        y=pl.Axis("y", scale=scale),
+        rules=(pl.Rule(y[1]),),
+        notes=(pl.Note(0.5, y[1], "peak", arrow_to=(0.5, y[0])),),
+    )
+    plot = pl.Plot((panel,))
+    _, (low, high) = pl.limits(panel)
+    assert math.isfinite(low) and math.isfinite(high) and low <= y[0] and high >= y[1]
+    assert pl.nice_ticks(-sys.float_info.max, sys.float_info.max) == ([], 0)
+    text = svg.render(plot, "big")
+    ET.fromstring(text)
+    assert "nan" not in text and "inf" not in text
+    figure = Figure("big", "Big", "caption", plot=plot)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # matplotlib's own overflow
+        _, svg_file = figure.save(tmp_path / "big")
+    figure.close()
+    text = svg_file.read_text().lower()
+    assert "nan" not in text and "inf" not in text
 
 
 def test_the_envelope_of_a_history_with_nan_picks_as_argmin_does():

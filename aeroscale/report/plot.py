@@ -13,6 +13,7 @@ Sizes are in points (1/72 in): a figure 576 wide is 8 in, as matplotlib's were.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -27,6 +28,10 @@ LegendPlace = Literal["upper left", "upper right", "lower left", "lower right", 
 
 #: Fraction of the data range added on each side of an automatic axis range.
 MARGIN = 0.05
+#: The largest float: an automatic range stops there (data near it, a diverged run, still
+#: gives finite limits); a log range stops at 10^±LOG_BOUND or the data, whichever is wider.
+BIGGEST = sys.float_info.max
+LOG_BOUND = 308
 
 
 @dataclass(frozen=True)
@@ -227,13 +232,17 @@ def _axis_range(axis: Axis, data: tuple[float, float] | None) -> tuple[float, fl
         if a == b:
             a, b = a - 0.5, b + 0.5
         pad = MARGIN * (b - a)
-        low, high = 10 ** (a - pad), 10 ** (b + pad)
+        bottom, top = a - pad, b + pad
+        low = 10**bottom if bottom > -LOG_BOUND else min(10.0**-LOG_BOUND, low)
+        high = 10**top if top < LOG_BOUND else max(10.0**LOG_BOUND, high)
     else:
         if low == high:
             delta = abs(low) * 0.05 or 0.05
             low, high = low - delta, high + delta
         pad = MARGIN * (high - low)
-        low, high = low - pad, high + pad
+        if not math.isfinite(pad):  # the span itself overflows
+            pad = MARGIN * high - MARGIN * low
+        low, high = max(low - pad, -BIGGEST), min(high + pad, BIGGEST)
     low = axis.low if axis.low is not None else low
     high = axis.high if axis.high is not None else high
     if not low < high:  # one end fixed beyond the data's other end
@@ -277,7 +286,7 @@ def nice_ticks(low: float, high: float, count: int = 6) -> tuple[list[float], in
     """Ticks at a nice step inside ``[low, high]`` (about ``count`` of them: Heckbert's
     rounded step of the range over ``count − 1``, the multiples of it inside the range),
     and the decimals their labels need."""
-    if not (math.isfinite(low) and math.isfinite(high)) or high <= low:
+    if not math.isfinite(high - low) or high <= low:  # also a span past the largest float
         return [], 0
     step = nice_number((high - low) / max(count - 1, 1), True)
     first = math.ceil(low / step - 1e-9) * step

@@ -135,7 +135,7 @@ class _Frame:
             with np.errstate(divide="ignore", invalid="ignore"):
                 x = np.where(x > 0, np.log10(np.where(x > 0, x, 1.0)), np.nan)
             a, b = math.log10(a), math.log10(b)
-        return self.x0 + (x - a) * ((self.x1 - self.x0) / (b - a))
+        return self.x0 + _along(x, a, b, self.x1 - self.x0)
 
     def py(self, y: np.ndarray) -> np.ndarray:
         a, b = self.yr
@@ -143,10 +143,18 @@ class _Frame:
             with np.errstate(divide="ignore", invalid="ignore"):
                 y = np.where(y > 0, np.log10(np.where(y > 0, y, 1.0)), np.nan)
             a, b = math.log10(a), math.log10(b)
-        return self.y1 - (y - a) * ((self.y1 - self.y0) / (b - a))
+        return self.y1 - _along(y, a, b, self.y1 - self.y0)
 
     def point(self, x: float, y: float) -> tuple[float, float]:
         return float(self.px(np.array([x]))[0]), float(self.py(np.array([y]))[0])
+
+
+def _along(v: np.ndarray, a: float, b: float, length: float) -> np.ndarray:
+    """Where ``v`` lies along a side ``length`` long spanning ``[a, b]``; a span past the
+    largest float (a range near it, :func:`aeroscale.report.plot.limits`) is halved first."""
+    if math.isfinite(b - a):
+        return (v - a) * (length / (b - a))
+    return (0.5 * v - 0.5 * a) * (length / (0.5 * b - 0.5 * a))
 
 
 #: Beyond this many points outside the figure a coordinate is clamped (an unbounded value

@@ -121,6 +121,26 @@ def test_the_svg_is_well_formed_deterministic_and_clipped_per_panel():
     assert any(t.startswith("−1") for t in texts)  # a negative tick with a true minus
 
 
+def test_figures_of_one_page_have_unique_deterministic_ids():
+    """Simulations ``case I`` and ``case-I`` give the same slug: the page's index keeps
+    their ``clipPath`` ids apart, the same on every rendering."""
+    from aeroscale.report.figure_base import Figure, _slug
+    from aeroscale.report.html import _figures_markup
+
+    assert _slug("case I") == _slug("case-I")
+    figures = [Figure(f"simulation-{_slug(n)}", n, "", plot=_plot()) for n in ("case I", "case-I")]
+    page = "".join(entry["svg"] for entry in _figures_markup(figures, 3))
+    ids = [c.get("id") for f in page.split("</svg>")[:-1] for c in
+           ET.fromstring(f + "</svg>").iter(f"{SVG}clipPath")]  # fmt: skip
+    assert (
+        len(ids) == 4
+        and len(set(ids)) == 4
+        and ids[0].startswith("f3-")
+        and ids[2].startswith("f4-")
+    )
+    assert page == "".join(entry["svg"] for entry in _figures_markup(figures, 3))
+
+
 def test_margins_make_room_for_the_longest_tick_label_and_every_label():
     """The left margin grows with the tick labels' characters and the label's lines; the
     axes of a row share their top and bottom; every box stays inside the canvas."""

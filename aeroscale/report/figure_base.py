@@ -53,12 +53,13 @@ class Figure:
     crop: bool = True
     plot: Any = None
 
-    def svg(self) -> str:
-        """The figure as an inline ``<svg>`` element (no XML prolog)."""
+    def svg(self, ident: str | None = None) -> str:
+        """The figure as an inline ``<svg>`` element (no XML prolog); ``ident`` (default the
+        name) prefixes the ids of a :attr:`plot` figure: a page gives each figure its own."""
         if self.plot is not None:
             from aeroscale.report import svg
 
-            return svg.render(self.plot, self.name)
+            return svg.render(self.plot, self.name if ident is None else ident)
         buffer = io.StringIO()
         bbox = "tight" if self.crop else None
         self.figure.savefig(buffer, format="svg", bbox_inches=bbox, metadata=SVG_METADATA)

@@ -170,15 +170,19 @@ def _number(value: Any, spec: str = ".4g") -> str:
     return str(value)
 
 
-def _figures_markup(figures: Sequence[Any]) -> list[dict[str, Any]]:
+def _figures_markup(figures: Sequence[Any], first: int = 0) -> list[dict[str, Any]]:
+    """The template's entries of ``figures``, the ``first``-th figure of the page on: each
+    figure's SVG ids start with its index on the page, so two figures whose names give the
+    same slug (simulations ``case I`` and ``case-I``) do not share a ``clipPath`` id."""
     out = []
-    for figure in figures:
+    for index, figure in enumerate(figures, first):
         out.append(
             {
                 "name": figure.name,
                 "title": figure.title,
                 "caption": figure.caption,
-                "svg": figure.svg(),  # our own SVG: the template marks it safe
+                # our own SVG: the template marks it safe
+                "svg": figure.svg(f"f{index}-{figure.name}"),
             }
         )
         figure.close()
@@ -287,7 +291,7 @@ def render_run(data: RunInput) -> str:
     figures: dict[str, list[dict[str, Any]]] = {"open": [], "closed": [], "sims": [], "kalman": []}
     if data.results is not None:
         built = fg.all_figures(data.results, crossings)
-        for figure in built:
+        for index, figure in enumerate(built):
             part = (
                 "open"
                 if figure.name in ("vg-vf", "root-locus", "rfa-fit", "lco-bifurcation")
@@ -297,7 +301,7 @@ def render_run(data: RunInput) -> str:
                 if figure.name.startswith("kalman-")
                 else "sims"
             )
-            figures[part] += _figures_markup([figure])
+            figures[part] += _figures_markup([figure], index)
     if data.results is not None:
         points = typed_points(data.results)
         closed_loop: list[Any] = [closed_loop_row(r) for r in data.results.closed_loop]

@@ -123,7 +123,7 @@ def render_similarity(folder: Path) -> str:
         fg.similarity_attribution(doc.get("attribution") or []),
     ]
     figures = _figures_markup([f for f in built if f is not None])
-    history_figures = _figures_markup(fg.similarity_histories(histories))
+    history_figures = _figures_markup(fg.similarity_histories(histories), len(figures))
     return str(
         _environment()
         .get_template("similarity.html.j2")

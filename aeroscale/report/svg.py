@@ -13,7 +13,8 @@ The layout: each panel's margins are sized from its longest tick label by charac
 share their left and right margins and those of a row their top and bottom ones, so the axes
 line up. Ticks are nice numbers (:func:`aeroscale.report.plot.nice_ticks`); each panel is
 clipped to its axes (``clipPath``); lines are formatted with NumPy in one pass per series.
-The bytes are deterministic: no date, ids from the figure's name and the panel's index.
+The bytes are deterministic: no date, ids from the ``ident`` the page gives the figure (its
+index on the page and its name) and the panel's index.
 """
 
 from __future__ import annotations

@@ -223,11 +223,12 @@ def test_the_envelope_of_a_history_with_nan_picks_as_argmin_does():
     assert np.nanmax(yd) == np.nanmax(y) and np.nanmin(yd) == np.nanmin(y)
 
 
-def test_the_lean_read_gives_the_same_rows(tmp_path):
+def test_the_lean_read_gives_the_same_rows(tmp_path, monkeypatch):
     """A file whose histories start a row group (``history_from``): the report's lean read
     finds the same groups and the same history values as the full read, its other columns
     are as long as the rows before the histories; a row of another family after
-    ``history_from`` is refused."""
+    ``history_from`` is refused. Batches smaller than either part make the lean read merge
+    each batch's string labels into the column's."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -268,6 +269,8 @@ def test_the_lean_read_gives_the_same_rows(tmp_path):
     tail = pa.table([extra[name] for name in arrays.COLUMNS], names=list(arrays.COLUMNS))
     write(tmp_path / "a.parquet", tail)
     full = arrays.read_arrays(tmp_path / "a.parquet")
+    monkeypatch.setattr(arrays, "BATCH_ROWS", 300)
+    assert n > 2 * arrays.BATCH_ROWS and head.num_rows > 2 * arrays.BATCH_ROWS
     lean = arrays.read_arrays(tmp_path / "a.parquet", lean=True)
     assert full.groups.keys() == lean.groups.keys()
     for key, rows in full.groups.items():

@@ -457,26 +457,50 @@ def _note(frame: _Frame, note: pl.Note) -> list[str]:
     return out
 
 
+Ticks = dict[str, list[tuple[float, str]]]
+
+
 def _panel(
     plot: pl.Plot, panel: pl.Panel, box: tuple[float, float, float, float], clip_id: str
 ) -> list[str]:
-    font = plot.font_size
-    tick_font = 0.9 * font
+    """A panel: its axes' background and grid, the clipped data, the axes' frame, ticks and
+    labels, then the notes and the legend."""
     xr, yr = pl.limits(panel)
     if panel.equal:
         xr, yr = _equal(box, xr, yr)
     frame = _Frame(*box, xr, yr, panel.x.scale == "log", panel.y.scale == "log")
-    x0, y0, x1, y1 = box
     ticks = {
         "x": pl.ticks(*xr, panel.x.scale),
         "y": pl.ticks(*yr, panel.y.scale),
         "top": pl.secondary_ticks(*xr, panel.x.factor) if panel.x.secondary else [],
         "right": pl.secondary_ticks(*yr, panel.y.factor) if panel.y.secondary else [],
     }
-    xs = [(float(frame.px(np.array([v]))[0]), label) for v, label in ticks["x"]]
-    ys = [(float(frame.py(np.array([v]))[0]), label) for v, label in ticks["y"]]
-    tops = [(float(frame.px(np.array([v]))[0]), label) for v, label in ticks["top"]]
-    rights = [(float(frame.py(np.array([v]))[0]), label) for v, label in ticks["right"]]
+    at = {
+        key: [(float((frame.px if key in ("x", "top") else frame.py)(np.array([v]))[0]), label)
+              for v, label in values]
+        for key, values in ticks.items()
+    }  # fmt: skip
+    out = _panel_background(panel, box, clip_id, at)
+    out += _panel_data(panel, frame, clip_id)
+    out += _panel_axes(plot, panel, box, ticks, at)
+    for note in panel.notes:
+        out += _note(frame, note)
+    if panel.legend is not None:
+        entries = pl.legend_entries(panel, panel.legend)
+        if entries:
+            width, height = _legend_size(entries, panel.legend)
+            lx, ly = _legend_corner(frame, width, height, panel.legend.place)
+            if panel.legend.place == "outside right":
+                lx += _right_axis(panel, ticks["right"], plot.font_size)
+            out += _legend(lx, ly, entries, panel.legend)
+    return out
+
+
+def _panel_background(
+    panel: pl.Panel, box: tuple[float, float, float, float], clip_id: str, at: Ticks
+) -> list[str]:
+    """The clip path of the axes, their white background and the grid at the ticks."""
+    x0, y0, x1, y1 = box
     w, h = x1 - x0, y1 - y0
     out = [
         f'<clipPath id="{clip_id}"><rect x="{_num(x0)}" y="{_num(y0)}" width="{_num(w)}" '
@@ -485,10 +509,17 @@ def _panel(
         'fill="#ffffff"/>',
     ]
     if panel.grid:
-        d = "".join(f"M{_num(px)} {_num(y0)}V{_num(y1)}" for px, _ in xs)
-        d += "".join(f"M{_num(x0)} {_num(py)}H{_num(x1)}" for py, _ in ys)
+        d = "".join(f"M{_num(px)} {_num(y0)}V{_num(y1)}" for px, _ in at["x"])
+        d += "".join(f"M{_num(x0)} {_num(py)}H{_num(x1)}" for py, _ in at["y"])
         if d:
             out.append(f'<path d="{d}" fill="none" stroke="{GRID_COLOUR}" stroke-width="0.6"/>')
+    return out
+
+
+def _panel_data(panel: pl.Panel, frame: _Frame, clip_id: str) -> list[str]:
+    """Spans, rules, series and arrows clipped to the axes, then the unclipped series."""
+    x0, y0, x1, y1 = frame.x0, frame.y0, frame.x1, frame.y1
+    h = y1 - y0
     body = [f'<g clip-path="url(#{clip_id})">']
     for span in panel.spans:
         a, b = frame.px(np.array([span.x0, span.x1]))
@@ -515,27 +546,40 @@ def _panel(
         if all(map(math.isfinite, (ax, ay, bx, by))) and (ax, ay) != (bx, by):
             body.append(_arrow_head(bx, by, bx - ax, by - ay, arrow.size, arrow.colour))
     body.append("</g>")
-    out += body + unclipped
-    out.append(
-        f'<rect x="{_num(x0)}" y="{_num(y0)}" width="{_num(w)}" height="{_num(h)}" '
+    return body + unclipped
+
+
+def _panel_axes(
+    plot: pl.Plot,
+    panel: pl.Panel,
+    box: tuple[float, float, float, float],
+    ticks: Ticks,
+    at: Ticks,
+) -> list[str]:
+    """The axes' frame, tick marks and labels, the axis labels and the panel's title."""
+    font = plot.font_size
+    tick_font = 0.9 * font
+    x0, y0, x1, y1 = box
+    out = [
+        f'<rect x="{_num(x0)}" y="{_num(y0)}" width="{_num(x1 - x0)}" height="{_num(y1 - y0)}" '
         'fill="none" stroke="#000000" stroke-width="0.8"/>'
-    )
-    d = "".join(f"M{_num(px)} {_num(y1)}v{TICK}" for px, _ in xs)
-    d += "".join(f"M{_num(x0)} {_num(py)}h{-TICK}" for py, _ in ys)
-    d += "".join(f"M{_num(px)} {_num(y0)}v{-TICK}" for px, _ in tops)
-    d += "".join(f"M{_num(x1)} {_num(py)}h{TICK}" for py, _ in rights)
+    ]
+    d = "".join(f"M{_num(px)} {_num(y1)}v{TICK}" for px, _ in at["x"])
+    d += "".join(f"M{_num(x0)} {_num(py)}h{-TICK}" for py, _ in at["y"])
+    d += "".join(f"M{_num(px)} {_num(y0)}v{-TICK}" for px, _ in at["top"])
+    d += "".join(f"M{_num(x1)} {_num(py)}h{TICK}" for py, _ in at["right"])
     if d:
         out.append(f'<path d="{d}" fill="none" stroke="#000000" stroke-width="0.8"/>')
     if panel.x.ticks:
-        for px, label in xs:
+        for px, label in at["x"]:
             out.append(_text(px, y1 + TICK + GAP, label, tick_font, anchor="middle", valign="top"))
     left_text = x0 - TICK - GAP
     if panel.y.ticks:
-        for py, label in ys:
+        for py, label in at["y"]:
             out.append(_text(left_text, py, label, tick_font, anchor="end", valign="middle"))
-    for px, label in tops:
+    for px, label in at["top"]:
         out.append(_text(px, y0 - TICK - GAP, label, tick_font, anchor="middle"))
-    for py, label in rights:
+    for py, label in at["right"]:
         out.append(_text(x1 + TICK + GAP, py, label, tick_font, valign="middle"))
     if panel.x.label:
         y = y1 + TICK + GAP + (LINE * tick_font if panel.x.ticks else 0.0)
@@ -556,16 +600,6 @@ def _panel(
         # rotated a quarter turn as the left label: the glyphs lie left of the baseline
         x = x1 + _right_axis(panel, ticks["right"], font) - 0.2 * font
         out.append(_text(x, 0.5 * (y0 + y1), panel.y.secondary, font, anchor="middle", rotate=True))
-    for note in panel.notes:
-        out += _note(frame, note)
-    if panel.legend is not None:
-        entries = pl.legend_entries(panel, panel.legend)
-        if entries:
-            width, height = _legend_size(entries, panel.legend)
-            lx, ly = _legend_corner(frame, width, height, panel.legend.place)
-            if panel.legend.place == "outside right":
-                lx += _right_axis(panel, ticks["right"], font)
-            out += _legend(lx, ly, entries, panel.legend)
     return out
 
 

@@ -59,6 +59,43 @@ def vg_vf(results: Results, crossings: Sequence[Any] = ()) -> Figure:
     hidden = len(names.columns(md.LAG))
     low, high = pl.auto_range([s.y for s in g_lines] + [np.zeros(1)])
     g_axis = pl.Axis("damping g = 2σ/ω", max(low, G_FLOOR - 0.05), min(max(0.25, high), G_CEILING))
+    rules, g_marks, f_marks, notes = _vg_marks(results, crossings)
+    order = sorted(entries, key=lambda name: _mode_order(f"{name} mode", names.structural))
+    title = f"open loop, {ol.method} method, {_mach_text(results)}" + (
+        f"; {hidden} lag/real roots not drawn" if hidden else ""
+    )
+    top = pl.Panel(
+        (*g_lines, *g_marks),
+        pl.Axis(ticks=False, secondary="V, m/s (TAS)", factor=results.scales.speed(1.0)),
+        g_axis,
+        title=title,
+        rules=(pl.Rule(0.0, colour="#000000", width=0.7), *rules),
+        notes=tuple(notes),
+        legend=pl.Legend(title="modes (dominant DOF)", entries=tuple(entries[n] for n in order)),
+    )
+    hz = results.scales.pitch_frequency / (2 * math.pi)
+    bottom = pl.Panel(
+        (*f_lines, *f_marks),
+        pl.Axis(speed_label(results)),
+        pl.Axis("frequency ω/ω_α", low=0.0, secondary="f, Hz", factor=hz),
+        rules=tuple(rules),
+    )
+    return Figure(
+        "vg-vf",
+        "V-g and V-f diagrams",
+        "Damping and frequency of each mode against speed; modes named by the degree of "
+        "freedom holding most of their kinetic energy at the lowest speed. The aerodynamic "
+        "lag states' real roots have no frequency and are not drawn.",
+        plot=pl.Plot((top, bottom), rows=2, cols=1, width=576.0, height=576.0),
+    )
+
+
+def _vg_marks(
+    results: Results, crossings: Sequence[Any]
+) -> tuple[list[pl.Rule], list[pl.Series], list[pl.Series], list[pl.Note]]:
+    """The V-g and V-f marks: a dashed line, markers and a boxed note at each critical
+    point, and an open circle on g = 0 at each crossing other than the flutter point."""
+    ol = results.open_loop
     rules: list[pl.Rule] = []
     g_marks: list[pl.Series] = []
     f_marks: list[pl.Series] = []
@@ -92,34 +129,7 @@ def vg_vf(results: Results, crossings: Sequence[Any] = ()) -> Figure:
         ):
             g_marks.append(pl.Series(np.array([float(speed)]), np.zeros(1), FLUTTER_COLOUR,
                                      marker="o", size=7.0, hollow=True, line=False))  # fmt: skip
-    order = sorted(entries, key=lambda name: _mode_order(f"{name} mode", names.structural))
-    title = f"open loop, {ol.method} method, {_mach_text(results)}" + (
-        f"; {hidden} lag/real roots not drawn" if hidden else ""
-    )
-    top = pl.Panel(
-        (*g_lines, *g_marks),
-        pl.Axis(ticks=False, secondary="V, m/s (TAS)", factor=results.scales.speed(1.0)),
-        g_axis,
-        title=title,
-        rules=(pl.Rule(0.0, colour="#000000", width=0.7), *rules),
-        notes=tuple(notes),
-        legend=pl.Legend(title="modes (dominant DOF)", entries=tuple(entries[n] for n in order)),
-    )
-    hz = results.scales.pitch_frequency / (2 * math.pi)
-    bottom = pl.Panel(
-        (*f_lines, *f_marks),
-        pl.Axis(speed_label(results)),
-        pl.Axis("frequency ω/ω_α", low=0.0, secondary="f, Hz", factor=hz),
-        rules=tuple(rules),
-    )
-    return Figure(
-        "vg-vf",
-        "V-g and V-f diagrams",
-        "Damping and frequency of each mode against speed; modes named by the degree of "
-        "freedom holding most of their kinetic energy at the lowest speed. The aerodynamic "
-        "lag states' real roots have no frequency and are not drawn.",
-        plot=pl.Plot((top, bottom), rows=2, cols=1, width=576.0, height=576.0),
-    )
+    return rules, g_marks, f_marks, notes
 
 
 def _mode_order(label: str, structural: Sequence[str]) -> int:

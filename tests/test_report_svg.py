@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import math
+import sys
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -119,6 +121,26 @@ def test_the_svg_is_well_formed_deterministic_and_clipped_per_panel():
     assert any(t.startswith("−1") for t in texts)  # a negative tick with a true minus
 
 
+def test_figures_of_one_page_have_unique_deterministic_ids():
+    """Simulations ``case I`` and ``case-I`` give the same slug: the page's index keeps
+    their ``clipPath`` ids apart, the same on every rendering."""
+    from aeroscale.report.figure_base import Figure, _slug
+    from aeroscale.report.html import _figures_markup
+
+    assert _slug("case I") == _slug("case-I")
+    figures = [Figure(f"simulation-{_slug(n)}", n, "", plot=_plot()) for n in ("case I", "case-I")]
+    page = "".join(entry["svg"] for entry in _figures_markup(figures, 3))
+    ids = [c.get("id") for f in page.split("</svg>")[:-1] for c in
+           ET.fromstring(f + "</svg>").iter(f"{SVG}clipPath")]  # fmt: skip
+    assert (
+        len(ids) == 4
+        and len(set(ids)) == 4
+        and ids[0].startswith("f3-")
+        and ids[2].startswith("f4-")
+    )
+    assert page == "".join(entry["svg"] for entry in _figures_markup(figures, 3))
+
+
 def test_margins_make_room_for_the_longest_tick_label_and_every_label():
     """The left margin grows with the tick labels' characters and the label's lines; the
     axes of a row share their top and bottom; every box stays inside the canvas."""
@@ -159,6 +181,37 @@ def test_the_matplotlib_back_end_draws_the_same_model(tmp_path):
     figure.close()
 
 
+@pytest.mark.parametrize(
+    ("y", "scale"),
+    [([1e300, 1.7e308], "linear"), ([-1.7e308, 1.7e308], "linear"), ([1e-320, 1.7e308], "log")],
+)
+def test_data_near_the_largest_float_gives_finite_limits_and_a_figure(tmp_path, y, scale):
+    """A diverged run near the float limit: finite limits, no ticks for a span past the
+    largest float, and an SVG (both back-ends) without ``nan`` or ``inf``."""
+    from aeroscale.report.figure_base import Figure
+
+    panel = pl.Panel(
+        (pl.Series(np.array([0.0, 1.0]), np.array(y), "#000000"),),
+        y=pl.Axis("y", scale=scale),
+        rules=(pl.Rule(y[1]),),
+        notes=(pl.Note(0.5, y[1], "peak", arrow_to=(0.5, y[0])),),
+    )
+    plot = pl.Plot((panel,))
+    _, (low, high) = pl.limits(panel)
+    assert math.isfinite(low) and math.isfinite(high) and low <= y[0] and high >= y[1]
+    assert pl.nice_ticks(-sys.float_info.max, sys.float_info.max) == ([], 0)
+    text = svg.render(plot, "big")
+    ET.fromstring(text)
+    assert "nan" not in text and "inf" not in text
+    figure = Figure("big", "Big", "caption", plot=plot)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # matplotlib's own overflow
+        _, svg_file = figure.save(tmp_path / "big")
+    figure.close()
+    text = svg_file.read_text().lower()
+    assert "nan" not in text and "inf" not in text
+
+
 def test_the_envelope_of_a_history_with_nan_picks_as_argmin_does():
     from aeroscale.report.history_figures import envelope
 
@@ -170,11 +223,12 @@ def test_the_envelope_of_a_history_with_nan_picks_as_argmin_does():
     assert np.nanmax(yd) == np.nanmax(y) and np.nanmin(yd) == np.nanmin(y)
 
 
-def test_the_lean_read_gives_the_same_rows(tmp_path):
+def test_the_lean_read_gives_the_same_rows(tmp_path, monkeypatch):
     """A file whose histories start a row group (``history_from``): the report's lean read
     finds the same groups and the same history values as the full read, its other columns
     are as long as the rows before the histories; a row of another family after
-    ``history_from`` is refused."""
+    ``history_from`` is refused. Batches smaller than either part make the lean read merge
+    each batch's string labels into the column's."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -215,6 +269,8 @@ def test_the_lean_read_gives_the_same_rows(tmp_path):
     tail = pa.table([extra[name] for name in arrays.COLUMNS], names=list(arrays.COLUMNS))
     write(tmp_path / "a.parquet", tail)
     full = arrays.read_arrays(tmp_path / "a.parquet")
+    monkeypatch.setattr(arrays, "BATCH_ROWS", 300)
+    assert n > 2 * arrays.BATCH_ROWS and head.num_rows > 2 * arrays.BATCH_ROWS
     lean = arrays.read_arrays(tmp_path / "a.parquet", lean=True)
     assert full.groups.keys() == lean.groups.keys()
     for key, rows in full.groups.items():

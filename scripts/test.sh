@@ -9,5 +9,6 @@ PY=${PYTHON:-.venv/bin/python}
 "$PY" -m ruff format --check .
 "$PY" -m mypy
 "$PY" -c "from importlinter.cli import lint_imports_command; lint_imports_command()" --no-logo
-# Two workers, each file whole on one (its module fixtures computed once): docs/testing.md.
-"$PY" -m pytest -n 2 --dist loadfile "$@"
+# Two workers, each file whole on one (its module fixtures computed once), the files that read
+# the shipped runs together, the costliest queued first (tests/conftest.py): docs/testing.md.
+"$PY" -m pytest -n 2 --dist loadgroup --no-loadscope-reorder "$@"

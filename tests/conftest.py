@@ -151,3 +151,60 @@ def fits_shared(monkeypatch: pytest.MonkeyPatch) -> None:
     reuses the first comparison: the page is the same page. ``aeroscale fit`` and
     tests/test_minimum_state.py's fit tests still compute theirs."""
     share_fits(monkeypatch)
+
+
+# --- the two workers' schedule (scripts/test.sh: -n 2 --dist loadgroup) ----------------------
+
+#: The files that read ``shipped``: one xdist group, so each shipped case is run once in the
+#: session on one worker instead of once on each worker that runs one of these files.
+SHIPPED_GROUP = (
+    "test_cases.py",
+    "test_statespace.py",
+    "test_closed_loop.py",
+    "test_margins.py",
+    "test_report_typed.py",
+)
+
+#: Seconds of ``--durations=0`` by file (2026-12-23, two workers at load 5–7; docs/testing.md),
+#: the costliest first: the queue hands the heaviest group out first, so the last file a worker
+#: takes is a short one. A file not listed is taken after these, in collection order.
+FILE_COST = {
+    "shipped": 166.0,
+    "test_import_budget.py": 71.2,
+    "test_report.py": 49.0,
+    "test_similarity.py": 47.1,
+    "test_study.py": 44.6,
+    "test_minimum_state.py": 37.3,
+    "test_pk.py": 33.2,
+    "test_hostile_folders.py": 30.1,
+    "test_output_folders.py": 29.4,
+    "test_design.py": 25.1,
+    "test_lco.py": 23.2,
+    "test_scaling.py": 22.9,
+    "test_figures.py": 19.8,
+    "test_hb_vs_sweep.py": 17.5,
+    "test_bad_cases.py": 16.4,
+    "test_springloop.py": 15.5,
+    "test_notebook.py": 10.8,
+    "test_fuzz_folders.py": 10.6,
+    "test_hostile_cli.py": 10.1,
+}
+
+
+def _group(item: pytest.Item) -> str:
+    name = item.path.name
+    return "shipped" if name in SHIPPED_GROUP else name
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Under xdist's ``--dist loadgroup`` (scripts/test.sh), each file is one group (so its
+    module fixtures are computed once, as under ``loadfile``) but for the files of
+    ``SHIPPED_GROUP``, which share one; the groups are queued costliest first (``FILE_COST``).
+    The order of the tests within a file is kept; without xdist only the file order changes."""
+    if not getattr(config.option, "loadgroup", False):  # set on xdist's workers
+        return  # one process (or another --dist): collection order, as before
+    for item in items:
+        if not any(mark.name == "xdist_group" for mark in item.iter_markers()):
+            item.add_marker(pytest.mark.xdist_group(_group(item)))
+    position = {group: index for index, group in enumerate(dict.fromkeys(map(_group, items)))}
+    items.sort(key=lambda item: (-FILE_COST.get(_group(item), 0.0), position[_group(item)]))

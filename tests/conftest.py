@@ -109,10 +109,9 @@ def figures_left_out(monkeypatch: pytest.MonkeyPatch) -> None:
     """The run page drawn without its figures (``aeroscale.report.figures.all_figures`` → []).
 
     For the tests of which page is written, replaced, listed or refused: drawing a run's
-    three to ten figures is most of a report's cost (2–5 s of matplotlib) and none of what
-    they test. The figures themselves keep their tests in the default suite
-    (tests/test_report.py, tests/test_figures.py, tests/test_hostile_folders.py's damaged
-    documents)."""
+    three to ten figures is none of what they test. The figures themselves keep their tests
+    in the default suite (tests/test_report.py, tests/test_figures.py,
+    tests/test_hostile_folders.py's damaged documents)."""
     from aeroscale.report import figures
 
     monkeypatch.setattr(figures, "all_figures", lambda results, crossings=(): [])

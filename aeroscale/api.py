@@ -16,7 +16,6 @@ the same engine, the same errors (:mod:`aeroscale.errors`; the CLI maps them to 
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -127,6 +126,7 @@ def run(case: Case, *, record: str | os.PathLike[str] | None = None) -> Results:
 
 
 def _record(results: Results, path: Path) -> None:
+    from aeroscale.output_folder import write_atomically
     from aeroscale.plugins import default_registry
     from aeroscale.providers import RecorderProvider
     from aeroscale.run_output import recorder_call
@@ -138,17 +138,12 @@ def _record(results: Results, path: Path) -> None:
     assert issubclass(provider, RecorderProvider)
     with recorder_call(provider):
         recorder = provider()
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or ".")
-    os.close(handle)
-    try:
+
+    def record(temporary: Path) -> None:
         with recorder_call(recorder):
-            recorder.record(results, Path(temporary))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is not what a recording needs
-        os.replace(temporary, path)
-    finally:
-        Path(temporary).unlink(missing_ok=True)
+            recorder.record(results, temporary)
+
+    write_atomically(path, record, "")
 
 
 def sweep(

@@ -358,15 +358,36 @@ def remove_stale_partials(folder: Path) -> list[Path]:
     return removed
 
 
+def _created_mode(mode: int) -> int:
+    """``mode`` less the process's umask: what ``open`` or ``mkdir`` would have given (mkstemp
+    and mkdtemp give 0600 and 0700, not what a user expects of an output)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return mode & ~umask
+
+
+def write_atomically(path: Path, write: Callable[[Path], object], suffix: str = ".part") -> None:
+    """Call ``write(temporary)`` on a hidden sibling of ``path`` and rename it onto ``path``:
+    a failed or interrupted write leaves the previous file (or none), never half of one.
+    The file gets the mode ``open`` would have given it."""
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.close(handle)
+    try:
+        write(Path(temporary))
+        os.chmod(temporary, _created_mode(0o666))
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
 def staging_folder(folder: Path) -> Path:
     """A new, private staging folder beside ``folder``, named after this process."""
     tag = f"{_host()}-{os.getpid()}"
     staging = Path(
         tempfile.mkdtemp(prefix=f".{folder.name}.{tag}.", suffix=PARTIAL_SUFFIX, dir=folder.parent)
     )
-    umask = os.umask(0)
-    os.umask(umask)
-    staging.chmod(0o777 & ~umask)
+    staging.chmod(_created_mode(0o777))
     return staging
 
 

@@ -7,9 +7,7 @@ renders the page from the templates in ``templates/``.
 
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 import types
 from pathlib import Path
 from typing import Any
@@ -18,20 +16,12 @@ from typing import Any
 def write_text_atomic(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary sibling renamed into place, so a failed
     write leaves the previous file (or none), never half a page."""
+    from aeroscale.output_folder import write_atomically
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(
-        prefix=f".{path.name}.", suffix=".partial", dir=path.parent
+    write_atomically(
+        path, lambda temporary: temporary.write_text(text, encoding="utf-8"), ".partial"
     )
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as out:
-            out.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
 
 
 class _CallableModule(types.ModuleType):

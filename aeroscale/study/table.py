@@ -14,13 +14,12 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from aeroscale.output_folder import write_atomically
 from aeroscale.study.evaluate import OPEN_LOOP_COLUMNS, Outcome
 
 #: The last columns, text.
@@ -120,21 +119,6 @@ def _finite(value: Any) -> Any:
     return value
 
 
-def atomic_write(path: Path, write: Any) -> None:
-    """Call ``write(temporary_path)`` and rename the result onto ``path``."""
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    os.close(handle)
-    try:
-        write(Path(temporary))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is not what a user expects
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-
-
 def write_csv(table: StudyTable, path: Path) -> None:
     """``study.csv``: a header row of column names, then one line per row."""
     columns = table.columns()
@@ -148,7 +132,7 @@ def write_csv(table: StudyTable, path: Path) -> None:
             for record in table.records():
                 writer.writerow({k: _cell(v) for k, v in record.items()})
 
-    atomic_write(path, write)
+    write_atomically(path, write)
 
 
 def _cell(value: Any) -> Any:
@@ -186,4 +170,4 @@ def write_parquet(table: StudyTable, path: Path, about: dict[str, Any] | None = 
     arrow = pa.table(arrays) if arrays else pa.table({})
     if about:
         arrow = arrow.replace_schema_metadata({b"aeroscale": json.dumps(about).encode()})
-    atomic_write(path, lambda temporary: pq.write_table(arrow, temporary))
+    write_atomically(path, lambda temporary: pq.write_table(arrow, temporary))
